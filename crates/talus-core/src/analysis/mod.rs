@@ -1,0 +1,3 @@
+//! Post-processing of particle states (no I/O).
+
+pub mod repose;

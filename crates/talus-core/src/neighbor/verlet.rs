@@ -1,0 +1,184 @@
+//! Verlet lists of candidate sphere pairs and sphere–wall contacts, with their histories.
+//!
+//! History rules (sphere-physics.md §5.2, §7.2): a pair keeps its history across steps while it
+//! stays in the list, even after separating ("stale" history resumes if it touches again before
+//! the next rebuild). At a rebuild a pair's history survives only if it was touched since the
+//! previous build and still overlaps now. Wall history is zeroed as soon as the contact ends.
+//! Histories travel across rebuilds keyed by particle ids, never by storage index.
+
+use super::{CellGrid, IntMap};
+use crate::contact::History;
+use crate::particles::Particles;
+use crate::wall::Wall;
+use crate::{Real, Vec3};
+use rayon::prelude::*;
+
+/// Minimum items per parallel task: below this, threads cost more than they save.
+pub const PAR_MIN: usize = 256;
+
+/// Candidate sphere pairs (i < j in storage order), their histories, and the incidence lists
+/// that gather per-pair forces into per-particle sums in a fixed order.
+#[derive(Clone, Debug, Default)]
+pub struct PairList {
+    /// Storage indices (i, j), i < j; i's pairs are contiguous.
+    pub pairs: Vec<[u32; 2]>,
+    /// History of each pair, oriented as stored (i is body i).
+    pub hist: Vec<History>,
+    /// Touched (in contact) at some force evaluation since the last rebuild.
+    pub touched: Vec<bool>,
+    /// `incid_start[p]..incid_start[p+1]` indexes `incid` for particle p.
+    pub incid_start: Vec<u32>,
+    /// Pair index × 2, plus 1 when the particle is the pair's j.
+    pub incid: Vec<u32>,
+}
+
+/// Sphere–wall candidates: every particle within `r + skin` of a wall at the last rebuild.
+#[derive(Clone, Debug, Default)]
+pub struct WallList {
+    /// (particle storage index, wall index), sorted by particle.
+    pub entries: Vec<[u32; 2]>,
+    /// History of each entry.
+    pub hist: Vec<History>,
+    /// In contact at the last force evaluation.
+    pub active: Vec<bool>,
+    /// `start[p]..start[p+1]` indexes `entries` for particle p.
+    pub start: Vec<u32>,
+}
+
+/// Histories saved before a rebuild, keyed by ids.
+#[derive(Default, Debug)]
+pub struct SavedHistory {
+    pairs: IntMap<(u64, u64), History>,
+    walls: IntMap<(u64, u32), History>,
+}
+
+impl PairList {
+    /// Saves the histories that may survive the rebuild: touched pairs that overlap now, keyed
+    /// by (lower id, higher id) and oriented from the lower id.
+    pub fn save(&self, p: &Particles, saved: &mut SavedHistory) {
+        saved.pairs.clear();
+        for (k, &[i, j]) in self.pairs.iter().enumerate() {
+            if !self.touched[k] {
+                continue;
+            }
+            let (i, j) = (i as usize, j as usize);
+            let rsum = p.radius[i] + p.radius[j];
+            if p.pos[i].distance_squared(p.pos[j]) < rsum * rsum {
+                let (a, b) = (p.id[i], p.id[j]);
+                let h = self.hist[k];
+                if a < b {
+                    saved.pairs.insert((a, b), h);
+                } else {
+                    saved.pairs.insert((b, a), h.flipped());
+                }
+            }
+        }
+    }
+
+    /// Rebuilds the list from the grid (already built on `p.pos`) with cut-off
+    /// `r_i + r_j + skin` (inclusive), skipping pairs of two fixed particles (they never move and
+    /// nothing acts on them), and restores saved histories.
+    pub fn build(&mut self, p: &Particles, grid: &CellGrid, skin: Real, saved: &SavedHistory) {
+        let n = p.len();
+        let chunks: Vec<Vec<[u32; 2]>> = (0..n)
+            .into_par_iter()
+            .with_min_len(PAR_MIN)
+            .fold(Vec::new, |mut out, i| {
+                let xi = p.pos[i];
+                let ri = p.radius[i];
+                let fi = p.fixed[i];
+                grid.for_each_near(grid.cell_of[i], |j| {
+                    let ju = j as usize;
+                    if ju <= i || (fi && p.fixed[ju]) {
+                        return;
+                    }
+                    let cut = ri + p.radius[ju] + skin;
+                    if xi.distance_squared(p.pos[ju]) <= cut * cut {
+                        out.push([i as u32, j]);
+                    }
+                });
+                out
+            })
+            .collect();
+        self.pairs.clear();
+        for c in chunks {
+            self.pairs.extend_from_slice(&c);
+        }
+        // The 27-cell scan visits j in cell order; sort each i's run by j so the list does not
+        // depend on how the grid happened to be laid out.
+        self.pairs.par_sort_unstable();
+        self.hist.clear();
+        self.touched.clear();
+        for &[i, j] in &self.pairs {
+            let (a, b) = (p.id[i as usize], p.id[j as usize]);
+            let h = if a < b {
+                saved.pairs.get(&(a, b)).copied()
+            } else {
+                saved.pairs.get(&(b, a)).map(|h| h.flipped())
+            };
+            self.touched.push(h.is_some());
+            self.hist.push(h.unwrap_or_default());
+        }
+        // incidence (CSR) for the deterministic gather
+        self.incid_start.clear();
+        self.incid_start.resize(n + 1, 0);
+        for &[i, j] in &self.pairs {
+            self.incid_start[i as usize + 1] += 1;
+            self.incid_start[j as usize + 1] += 1;
+        }
+        for k in 0..n {
+            self.incid_start[k + 1] += self.incid_start[k];
+        }
+        let mut fill: Vec<u32> = self.incid_start[..n].to_vec();
+        self.incid.clear();
+        self.incid.resize(2 * self.pairs.len(), 0);
+        for (k, &[i, j]) in self.pairs.iter().enumerate() {
+            self.incid[fill[i as usize] as usize] = 2 * k as u32;
+            fill[i as usize] += 1;
+            self.incid[fill[j as usize] as usize] = 2 * k as u32 + 1;
+            fill[j as usize] += 1;
+        }
+    }
+}
+
+impl WallList {
+    /// Saves the histories of contacts active at the last force evaluation.
+    pub fn save(&self, p: &Particles, saved: &mut SavedHistory) {
+        saved.walls.clear();
+        for (k, &[i, w]) in self.entries.iter().enumerate() {
+            if self.active[k] {
+                saved.walls.insert((p.id[i as usize], w), self.hist[k]);
+            }
+        }
+    }
+
+    /// Lists every particle within `r + skin` of each wall (or behind it) and restores saved
+    /// histories.
+    pub fn build(&mut self, p: &Particles, walls: &[Wall], skin: Real, saved: &SavedHistory) {
+        self.entries.clear();
+        self.hist.clear();
+        self.active.clear();
+        self.start.clear();
+        self.start.push(0);
+        for i in 0..p.len() {
+            for (w, wall) in walls.iter().enumerate() {
+                if wall.signed_distance(p.pos[i]) <= p.radius[i] + skin {
+                    let h = saved.walls.get(&(p.id[i], w as u32)).copied();
+                    self.entries.push([i as u32, w as u32]);
+                    self.active.push(h.is_some());
+                    self.hist.push(h.unwrap_or_default());
+                }
+            }
+            self.start.push(self.entries.len() as u32);
+        }
+    }
+}
+
+/// Largest squared displacement since `hold` (the rebuild test uses all particles, §5.1).
+pub fn max_displacement_sq(pos: &[Vec3], hold: &[Vec3]) -> Real {
+    pos.par_iter()
+        .with_min_len(4 * PAR_MIN)
+        .zip(hold.par_iter())
+        .map(|(a, b)| a.distance_squared(*b))
+        .reduce(|| 0.0, Real::max)
+}

@@ -1,0 +1,11 @@
+//! Talus input and output: scene files, particle CSV, VTK series and result files. This is the
+//! only crate that touches files; `talus-core` never does.
+#![warn(missing_docs)]
+
+pub mod build;
+pub mod csv;
+pub mod error;
+pub mod output;
+pub mod scene;
+pub mod state;
+pub mod vtk;

@@ -1,0 +1,590 @@
+//! The scene file (TOML): its schema, `--set` overrides, and the defaults written back to
+//! `scene.toml`. The contract is `shared/docs/interface.md`; semantic checks live in
+//! [`crate::build`].
+
+use crate::error::InputError;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// A whole scene.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Time stepping and body forces.
+    pub simulation: SimulationSec,
+    /// Removal box.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub domain: Option<DomainSec>,
+    /// Neighbour search.
+    #[serde(default)]
+    pub neighbor: NeighborSec,
+    /// Materials by name.
+    pub materials: BTreeMap<String, MaterialSec>,
+    /// Pair coefficients by entry name (`default` for every other pair).
+    #[serde(default)]
+    pub interactions: BTreeMap<String, InteractionSec>,
+    /// Contact models.
+    #[serde(default)]
+    pub contact: ContactSec,
+    /// Particle shapes by name.
+    pub shapes: BTreeMap<String, ShapeSec>,
+    /// Particle groups by name.
+    #[serde(default)]
+    pub particles: BTreeMap<String, GroupSec>,
+    /// Walls by name.
+    #[serde(default)]
+    pub walls: BTreeMap<String, WallSec>,
+    /// Output settings.
+    #[serde(default)]
+    pub output: OutputSec,
+}
+
+/// `[simulation]`
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationSec {
+    /// Time step [s].
+    pub dt: f64,
+    /// End time [s]; the run takes round(end_time / dt) steps.
+    pub end_time: f64,
+    /// Gravity vector [m/s2] (default none).
+    #[serde(default)]
+    pub gravity: [f64; 3],
+}
+
+/// `[domain]`
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DomainSec {
+    /// Lower corner.
+    pub min: [f64; 3],
+    /// Upper corner.
+    pub max: [f64; 3],
+}
+
+/// `[neighbor]` (a Talus extension of the contract).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct NeighborSec {
+    /// Verlet skin [m]; default 0.15 × the largest particle diameter.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub skin: Option<f64>,
+    /// Re-sort particles by cell every this many steps (0: never).
+    #[serde(default = "default_sort_every")]
+    pub sort_every: u64,
+}
+
+fn default_sort_every() -> u64 {
+    1000
+}
+
+impl Default for NeighborSec {
+    fn default() -> Self {
+        NeighborSec {
+            skin: None,
+            sort_every: default_sort_every(),
+        }
+    }
+}
+
+/// `[materials.NAME]`
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSec {
+    /// Density [kg/m3].
+    pub density: f64,
+    /// Young's modulus [Pa] (`inf`: rigid, walls only).
+    pub youngs_modulus: f64,
+    /// Poisson ratio in [0, 0.5].
+    pub poisson_ratio: f64,
+}
+
+/// `[interactions.NAME]`
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct InteractionSec {
+    /// The two materials (absent for `default`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pair: Option<[String; 2]>,
+    /// Coefficient of restitution in (0, 1].
+    pub restitution: f64,
+    /// Sliding friction >= 0.
+    pub friction: f64,
+    /// EPSD2 rolling friction >= 0.
+    #[serde(default)]
+    pub rolling_friction: f64,
+}
+
+/// `[contact]`
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ContactSec {
+    /// Sphere–sphere and sphere–wall model.
+    #[serde(default = "default_sphere_model")]
+    pub sphere_model: String,
+    /// Mesh model (`volumetric`, `volumetric_hertz`).
+    #[serde(default = "default_mesh_model")]
+    pub mesh_model: String,
+    /// Clamp attractive normal forces to zero (LIGGGHTS `limitForce`).
+    #[serde(default)]
+    pub limit_force: bool,
+    /// Viscous tangential damping in stick (LIGGGHTS `tangential_damping`).
+    #[serde(default = "yes")]
+    pub tangential_damping: bool,
+}
+
+fn default_sphere_model() -> String {
+    "hertz_mindlin".into()
+}
+fn default_mesh_model() -> String {
+    "volumetric".into()
+}
+fn yes() -> bool {
+    true
+}
+
+impl Default for ContactSec {
+    fn default() -> Self {
+        ContactSec {
+            sphere_model: default_sphere_model(),
+            mesh_model: default_mesh_model(),
+            limit_force: false,
+            tangential_damping: true,
+        }
+    }
+}
+
+/// `[shapes.NAME]`
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ShapeSec {
+    /// A sphere.
+    Sphere {
+        /// Diameter [m].
+        diameter: f64,
+    },
+    /// A triangulated solid from an STL file.
+    Mesh {
+        /// STL file, relative to the scene file.
+        file: PathBuf,
+        /// Coordinate scale.
+        #[serde(default = "one")]
+        scale: f64,
+        /// C_l of the paper's eq. 7.
+        #[serde(default = "four")]
+        curvature_factor: f64,
+    },
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn four() -> f64 {
+    4.0
+}
+
+/// `[particles.NAME]`
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum GroupSec {
+    /// Particles listed in a CSV file.
+    File {
+        /// CSV file, relative to the scene file.
+        file: PathBuf,
+        /// Shape name.
+        shape: String,
+        /// Material name.
+        material: String,
+    },
+    /// Random non-overlapping placement.
+    Pack {
+        /// Region to fill.
+        region: RegionSec,
+        /// Number of particles.
+        count: usize,
+        /// Shape name.
+        shape: String,
+        /// Material name.
+        material: String,
+        /// Random seed.
+        #[serde(default = "seed_one")]
+        seed: u64,
+        /// Initial velocity.
+        #[serde(default)]
+        velocity: [f64; 3],
+        /// Random orientation (mesh shapes).
+        #[serde(default)]
+        random_orientation: bool,
+    },
+}
+
+fn seed_one() -> u64 {
+    1
+}
+
+/// A placement region.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum RegionSec {
+    /// Axis-aligned box.
+    Box {
+        /// Lower corner.
+        min: [f64; 3],
+        /// Upper corner.
+        max: [f64; 3],
+    },
+    /// Cylinder.
+    Cylinder {
+        /// Centre of the base disc.
+        base: [f64; 3],
+        /// Axis direction.
+        axis: [f64; 3],
+        /// Radius.
+        radius: f64,
+        /// Height.
+        height: f64,
+    },
+}
+
+/// `[walls.NAME]`
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum WallSec {
+    /// Infinite plane; particles live on the side the normal points to.
+    Plane {
+        /// A point of the plane.
+        point: [f64; 3],
+        /// Normal (any length but zero).
+        normal: [f64; 3],
+        /// Material name.
+        material: String,
+    },
+    /// STL surface.
+    Mesh {
+        /// STL file.
+        file: PathBuf,
+        /// Coordinate scale.
+        #[serde(default = "one")]
+        scale: f64,
+        /// Material name.
+        material: String,
+        /// Prescribed motion.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        motion: Option<toml::Value>,
+    },
+}
+
+/// `[output]`
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSec {
+    /// Output directory, relative to the working directory (`--out` overrides).
+    #[serde(default = "default_dir")]
+    pub dir: PathBuf,
+    /// Seconds between snapshots (VTK files and stats rows); default end_time / 20.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub every: Option<f64>,
+    /// Write the VTK series.
+    #[serde(default = "yes")]
+    pub vtk: bool,
+    /// Per-particle trace.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trace: Option<TraceSec>,
+    /// Checkpoint interval [s].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub checkpoint_every: Option<f64>,
+}
+
+fn default_dir() -> PathBuf {
+    PathBuf::from("out")
+}
+
+impl Default for OutputSec {
+    fn default() -> Self {
+        OutputSec {
+            dir: default_dir(),
+            every: None,
+            vtk: true,
+            trace: None,
+            checkpoint_every: None,
+        }
+    }
+}
+
+/// `[output] trace = { ids = [...], every_steps = N }`
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TraceSec {
+    /// Particle ids to trace.
+    pub ids: Vec<u64>,
+    /// Steps between rows.
+    #[serde(default = "every_one")]
+    pub every_steps: u64,
+}
+
+fn every_one() -> u64 {
+    1
+}
+
+/// A parsed scene with where it came from.
+#[derive(Clone, Debug)]
+pub struct LoadedScene {
+    /// The scene.
+    pub scene: Scene,
+    /// The scene file.
+    pub path: PathBuf,
+    /// Directory that relative paths in the scene are resolved against.
+    pub base_dir: PathBuf,
+    /// Group and wall names in the order they appear in the file.
+    pub order: Vec<String>,
+}
+
+impl LoadedScene {
+    /// Resolves a path of the scene against the scene file's directory.
+    pub fn resolve(&self, p: &Path) -> PathBuf {
+        if p.is_absolute() {
+            p.to_path_buf()
+        } else {
+            self.base_dir.join(p)
+        }
+    }
+}
+
+/// Reads a scene file and applies `--set KEY=VALUE` overrides.
+pub fn load(path: &Path, sets: &[String]) -> Result<LoadedScene, InputError> {
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        InputError::new(
+            path,
+            "",
+            format!("cannot read the scene file: {e}"),
+            "check the path and permissions",
+        )
+    })?;
+    parse(&text, path, sets)
+}
+
+/// Parses scene text (`path` is used for messages and relative paths).
+pub fn parse(text: &str, path: &Path, sets: &[String]) -> Result<LoadedScene, InputError> {
+    let mut doc: toml_edit::DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| {
+        InputError::new(
+            path,
+            "",
+            format!("not valid TOML: {e}"),
+            "fix the syntax at the line shown",
+        )
+    })?;
+    for s in sets {
+        apply_set(&mut doc, s)
+            .map_err(|(msg, hint)| InputError::new(Path::new(""), format!("--set {s}"), msg, hint))?;
+    }
+    let edited = doc.to_string();
+    let scene: Scene = toml::from_str(&edited).map_err(|e| {
+        let what = e.message().to_string();
+        let line = e
+            .span()
+            .map(|sp| {
+                format!(
+                    "line {}",
+                    edited[..sp.start.min(edited.len())].matches('\n').count() + 1
+                )
+            })
+            .unwrap_or_default();
+        let snippet: Vec<String> = e
+            .to_string()
+            .lines()
+            .filter(|l| l.contains('|'))
+            .map(str::to_string)
+            .collect();
+        let hint = if what.contains("unknown field") || what.contains("unknown variant") {
+            "remove or rename the key; the keys are listed in docs/scene.md"
+        } else if what.contains("missing field") {
+            "add the missing key (docs/scene.md lists every key and its default)"
+        } else {
+            "give the value the type shown (numbers as 1.0 or 1e-6, vectors as [x, y, z])"
+        };
+        let src = if sets.is_empty() {
+            ""
+        } else {
+            " (after the --set overrides)"
+        };
+        InputError::new(
+            path,
+            line,
+            format!("{}{}\n{}", what.trim(), src, snippet.join("\n")),
+            hint,
+        )
+    })?;
+    let mut order = Vec::new();
+    for table in ["particles", "walls"] {
+        if let Some(t) = doc.get(table).and_then(|t| t.as_table_like()) {
+            for (k, _) in t.iter() {
+                order.push(format!("{table}.{k}"));
+            }
+        }
+    }
+    let base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let base_dir = if base_dir.as_os_str().is_empty() {
+        PathBuf::from(".")
+    } else {
+        base_dir
+    };
+    Ok(LoadedScene {
+        scene,
+        path: path.to_path_buf(),
+        base_dir,
+        order,
+    })
+}
+
+/// Applies one `KEY=VALUE`: every table on the path must exist; the last key may be new (the
+/// schema then decides whether it is allowed). VALUE is TOML; a bare word is a string.
+fn apply_set(doc: &mut toml_edit::DocumentMut, s: &str) -> Result<(), (String, String)> {
+    let (key, value) = s.split_once('=').ok_or_else(|| {
+        (
+            "expected KEY=VALUE".to_string(),
+            "write e.g. --set simulation.dt=1e-5".to_string(),
+        )
+    })?;
+    let key = key.trim();
+    let value = value.trim();
+    let parts: Vec<&str> = key.split('.').collect();
+    if parts.iter().any(|p| p.is_empty()) {
+        return Err((
+            format!("bad key path '{key}'"),
+            "use a dotted path such as interactions.default.friction".into(),
+        ));
+    }
+    let parsed: toml_edit::Value = match format!("v = {value}").parse::<toml_edit::DocumentMut>() {
+        Ok(d) => d["v"]
+            .as_value()
+            .cloned()
+            .ok_or_else(|| ("bad value".to_string(), String::new()))?,
+        Err(_) => toml_edit::Value::from(value),
+    };
+    let mut item: &mut toml_edit::Item = doc.as_item_mut();
+    for (k, part) in parts.iter().enumerate() {
+        let last = k + 1 == parts.len();
+        let tbl = item.as_table_like_mut().ok_or_else(|| {
+            (
+                format!("'{}' is not a table", parts[..k].join(".")),
+                "only keys inside tables can be set".to_string(),
+            )
+        })?;
+        if last {
+            tbl.insert(part, toml_edit::Item::Value(parsed));
+            return Ok(());
+        }
+        if tbl.get(part).is_none() {
+            return Err((
+                format!("unknown path: the scene has no '{}'", parts[..=k].join(".")),
+                "--set changes values of tables that exist in the scene; check the spelling".into(),
+            ));
+        }
+        item = tbl.get_mut(part).expect("checked above");
+    }
+    Ok(())
+}
+
+/// The scene as TOML text (for `scene.toml` in the output directory).
+pub fn to_toml(scene: &Scene) -> String {
+    toml::to_string_pretty(scene).unwrap_or_else(|e| format!("# could not serialise the scene: {e}\n"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MIN: &str = r#"
+[simulation]
+dt = 1e-6
+end_time = 0.01
+gravity = [0.0, -9.81, 0.0]
+[materials.glass]
+density = 2500.0
+youngs_modulus = 1e8
+poisson_ratio = 0.3
+[interactions.default]
+restitution = 0.5
+friction = 0.3
+[shapes.ball]
+kind = "sphere"
+diameter = 0.01
+[particles.b]
+kind = "pack"
+region = { box = { min = [0.0, 0.0, 0.0], max = [0.1, 0.1, 0.1] } }
+count = 10
+shape = "ball"
+material = "glass"
+[particles.a]
+kind = "file"
+file = "a.csv"
+shape = "ball"
+material = "glass"
+"#;
+
+    #[test]
+    fn parses_with_defaults_and_keeps_file_order() {
+        let s = parse(MIN, Path::new("dir/scene.toml"), &[]).unwrap();
+        assert_eq!(s.scene.simulation.dt, 1e-6);
+        assert_eq!(s.scene.interactions["default"].rolling_friction, 0.0);
+        assert!(s.scene.contact.tangential_damping);
+        assert_eq!(s.order, vec!["particles.b", "particles.a"]);
+        assert_eq!(s.resolve(Path::new("a.csv")), PathBuf::from("dir/a.csv"));
+        // defaults are written back
+        let text = to_toml(&s.scene);
+        assert!(text.contains("sphere_model = \"hertz_mindlin\""), "{text}");
+        let again = parse(&text, Path::new("x.toml"), &[]).unwrap();
+        assert_eq!(again.scene, s.scene);
+    }
+
+    #[test]
+    fn set_overrides_values_and_rejects_unknown_paths() {
+        let sets = vec![
+            "simulation.dt=1e-5".to_string(),
+            "interactions.default.friction=0.0".to_string(),
+            "particles.a.file=other.csv".to_string(),
+            "interactions.default.rolling_friction=0.1".to_string(),
+        ];
+        let s = parse(MIN, Path::new("scene.toml"), &sets).unwrap();
+        assert_eq!(s.scene.simulation.dt, 1e-5);
+        assert_eq!(s.scene.interactions["default"].friction, 0.0);
+        assert_eq!(s.scene.interactions["default"].rolling_friction, 0.1);
+        match &s.scene.particles["a"] {
+            GroupSec::File { file, .. } => assert_eq!(file, &PathBuf::from("other.csv")),
+            _ => panic!(),
+        }
+        let e = parse(MIN, Path::new("scene.toml"), &["simulaton.dt=1".into()]).unwrap_err();
+        assert!(e.to_string().contains("unknown path"), "{e}");
+        let e = parse(MIN, Path::new("scene.toml"), &["simulation.dtt=1".into()]).unwrap_err();
+        assert!(e.to_string().contains("unknown field"), "{e}");
+        let e = parse(MIN, Path::new("scene.toml"), &["simulation.dt".into()]).unwrap_err();
+        assert!(e.to_string().contains("KEY=VALUE"), "{e}");
+    }
+
+    #[test]
+    fn unknown_key_names_the_line_and_wrong_type_is_explained() {
+        let bad = MIN.replace("friction = 0.3", "friction = 0.3\nfriktion = 1.0");
+        let e = parse(&bad, Path::new("s.toml"), &[]).unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            msg.contains("s.toml") && msg.contains("friktion") && msg.contains("line 13"),
+            "{msg}"
+        );
+        let bad = MIN.replace("dt = 1e-6", "dt = \"fast\"");
+        let msg = parse(&bad, Path::new("s.toml"), &[]).unwrap_err().to_string();
+        assert!(msg.contains("line 3") && msg.contains("fix:"), "{msg}");
+        let msg = parse("[simulation\n", Path::new("s.toml"), &[])
+            .unwrap_err()
+            .to_string();
+        assert!(msg.contains("not valid TOML"), "{msg}");
+        let msg = parse(
+            &MIN.replace("kind = \"pack\"", "kind = \"heap\""),
+            Path::new("s.toml"),
+            &[],
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(msg.contains("heap"), "{msg}");
+    }
+}

@@ -1,0 +1,96 @@
+//! `talus`: the command line of the Talus DEM engine (contract: shared/docs/interface.md).
+//!
+//! Exit status: 0 success, 2 bad input (scene, CSV, options), 3 run aborted as unstable.
+
+mod plot;
+mod repose;
+mod run;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Talus: discrete element simulation of spheres and (soon) arbitrary solids.
+#[derive(Parser, Debug)]
+#[command(name = "talus", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run a scene and write its output directory.
+    Run {
+        /// The scene file (TOML).
+        scene: PathBuf,
+        /// Output directory (default: [output] dir of the scene, relative to the working directory).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override one scene value by its dotted path, e.g. --set simulation.dt=1e-5 (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Worker threads (default: all cores). Results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress bar and no summary line.
+        #[arg(long)]
+        quiet: bool,
+        /// Continue from a checkpoint file.
+        #[arg(long)]
+        resume: Option<PathBuf>,
+    },
+    /// Validate a scene: exit 0, or exit 2 with every error found.
+    Check {
+        /// The scene file (TOML).
+        scene: PathBuf,
+        /// Override one scene value (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+    },
+    /// Heap metrics (repose angle, height, retained count) of end states.
+    Repose {
+        /// Run directories, final.csv files or LIGGGHTS dumps (several: one line each, one plot).
+        #[arg(required = true)]
+        inputs: Vec<PathBuf>,
+        /// Vertical axis.
+        #[arg(long, default_value = "y")]
+        axis: String,
+        /// Base radius for the fixed-base angle (default: from the fixed particles).
+        #[arg(long)]
+        base_radius: Option<f64>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+        /// Write a PNG of the heap profile(s) with the fitted line(s).
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Legend labels for the plot, one per input (default: the input paths).
+        #[arg(long = "label")]
+        labels: Vec<String>,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let code = match cli.command {
+        Command::Run {
+            scene,
+            out,
+            sets,
+            threads,
+            quiet,
+            resume,
+        } => run::run(&scene, out, &sets, threads, quiet, resume),
+        Command::Check { scene, sets } => run::check(&scene, &sets),
+        Command::Repose {
+            inputs,
+            axis,
+            base_radius,
+            json,
+            plot,
+            labels,
+        } => repose::repose(&inputs, &axis, base_radius, json, plot.as_deref(), &labels),
+    };
+    ExitCode::from(code)
+}

@@ -1,0 +1,109 @@
+//! `talus repose`: heap metrics (validation.md) of one or more end states, and a profile plot.
+
+use crate::plot::{plot_profiles, ProfileSeries};
+use std::path::{Path, PathBuf};
+use talus_core::analysis::repose::{axis_index, repose_metrics};
+use talus_io::state::read_heap;
+
+pub fn repose(
+    inputs: &[PathBuf],
+    axis: &str,
+    base_radius: Option<f64>,
+    json: bool,
+    plot: Option<&Path>,
+    labels: &[String],
+) -> u8 {
+    let ax = match axis_index(axis) {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("error: --axis: {e}\n  fix: use x, y or z");
+            return 2;
+        }
+    };
+    if let Some(r) = base_radius {
+        if !(r > 0.0 && r.is_finite()) {
+            eprintln!("error: --base-radius {r}: must be a positive length\n  fix: give the base radius in m, e.g. --base-radius 0.3");
+            return 2;
+        }
+    }
+    if !labels.is_empty() && labels.len() != inputs.len() {
+        eprintln!(
+            "error: --label given {} times for {} inputs\n  fix: give one label per input, or none",
+            labels.len(),
+            inputs.len()
+        );
+        return 2;
+    }
+    let mut series = Vec::new();
+    let mut json_out = Vec::new();
+    for (k, input) in inputs.iter().enumerate() {
+        let parts = match read_heap(input) {
+            Ok(p) => p,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return 2;
+            }
+        };
+        let m = match repose_metrics(&parts, ax, base_radius) {
+            Ok(m) => m,
+            Err(e) => {
+                eprintln!(
+                    "error: {}: {e}\n  fix: the state must hold a heap of free particles above y = 0",
+                    input.display()
+                );
+                return 2;
+            }
+        };
+        let fmt_f = |x: f64| if x.is_finite() { format!("{x:.2}") } else { "nan".into() };
+        if json {
+            json_out.push(serde_json::json!({
+                "input": input.display().to_string(),
+                "repose_angle_deg": m.repose_angle_deg,
+                "height": m.height,
+                "retained": m.retained,
+                "flank_angle_deg": if m.flank_angle_deg.is_finite() { serde_json::json!(m.flank_angle_deg) } else { serde_json::Value::Null },
+                "base_radius": m.base_radius,
+                "base_top": m.base_top,
+            }));
+        } else {
+            let prefix = if inputs.len() > 1 {
+                format!("{} ", input.display())
+            } else {
+                String::new()
+            };
+            println!(
+                "{prefix}repose_angle_deg={} height={:.4} retained={} flank_angle_deg={}",
+                fmt_f(m.repose_angle_deg),
+                m.height,
+                m.retained,
+                fmt_f(m.flank_angle_deg)
+            );
+        }
+        let fit = m.fit.and_then(|(slope, icpt)| {
+            let r0 = m.fit_bins.first()?.0;
+            let r1 = m.fit_bins.last()?.0;
+            Some((r0, slope * r0 + icpt, r1, slope * r1 + icpt))
+        });
+        series.push(ProfileSeries {
+            label: labels.get(k).cloned().unwrap_or_else(|| input.display().to_string()),
+            points: m.profile.clone(),
+            fit,
+            angle_deg: m.repose_angle_deg,
+        });
+    }
+    if json {
+        let v = if json_out.len() == 1 {
+            json_out.remove(0)
+        } else {
+            serde_json::Value::Array(json_out)
+        };
+        println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+    }
+    if let Some(p) = plot {
+        if let Err(e) = plot_profiles(p, &series, "Heap profile: bin tops and fitted flank") {
+            eprintln!("error: {e}");
+            return 2;
+        }
+    }
+    0
+}

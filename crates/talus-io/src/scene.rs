@@ -404,9 +404,9 @@ pub fn parse(text: &str, path: &Path, sets: &[String]) -> Result<LoadedScene, In
             "give the value the type shown (numbers as 1.0 or 1e-6, vectors as [x, y, z])"
         };
         let src = if sets.is_empty() {
-            ""
+            String::new()
         } else {
-            " (after the --set overrides)"
+            format!(" (after --set {})", sets.join(", --set "))
         };
         InputError::new(
             path,

@@ -1,0 +1,561 @@
+//! End-to-end tests of the `talus` binary through the public interface (interface.md):
+//! exit codes, messages for bad input, output files, determinism, and the heap against
+//! LIGGGHTS.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn talus() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_talus"))
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("talus-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run(args: &[&str]) -> Output {
+    talus().args(args).output().expect("talus runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A small scene: spheres packed in a box of planes, falling under gravity.
+fn box_scene(dir: &Path, extra: &str) -> PathBuf {
+    let text = format!(
+        r#"
+[simulation]
+dt = 2e-5
+end_time = 0.2
+gravity = [0.0, -9.81, 0.0]
+
+[materials.glass]
+density = 2500.0
+youngs_modulus = 1e7
+poisson_ratio = 0.3
+
+[interactions.default]
+restitution = 0.5
+friction = 0.4
+rolling_friction = 0.02
+
+[shapes.ball]
+kind = "sphere"
+diameter = 0.01
+
+[particles.pour]
+kind = "pack"
+region = {{ box = {{ min = [0.0, 0.0, 0.0], max = [0.1, 0.1, 0.1] }} }}
+count = 300
+shape = "ball"
+material = "glass"
+seed = 4
+velocity = [0.1, 0.0, 0.0]
+
+[walls.floor]
+kind = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 1.0, 0.0]
+material = "glass"
+
+[walls.left]
+kind = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [1.0, 0.0, 0.0]
+material = "glass"
+
+[walls.right]
+kind = "plane"
+point = [0.1, 0.0, 0.0]
+normal = [-1.0, 0.0, 0.0]
+material = "glass"
+
+[output]
+every = 0.01
+trace = {{ ids = [1, 2], every_steps = 50 }}
+{extra}
+"#
+    );
+    let p = dir.join("scene.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn run_writes_every_output_file_of_the_contract() {
+    let d = tmp("files");
+    let scene = box_scene(&d, "");
+    let out = d.join("out");
+    let o = run(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in [
+        "final.csv",
+        "stats.csv",
+        "trace.csv",
+        "summary.json",
+        "scene.toml",
+        "vtk/particles.pvd",
+        "vtk/walls.vtp",
+    ] {
+        assert!(out.join(f).is_file(), "missing {f}");
+    }
+    let fin = std::fs::read_to_string(out.join("final.csv")).unwrap();
+    assert!(fin.starts_with("id,shape,fixed,x,y,z,vx,vy,vz,wx,wy,wz,qw,qx,qy,qz,radius\n"));
+    assert_eq!(fin.lines().count(), 301);
+    let stats = std::fs::read_to_string(out.join("stats.csv")).unwrap();
+    assert!(stats.starts_with("time,step,particles,removed,contacts,kinetic_energy,max_overlap\n"));
+    assert_eq!(stats.lines().count(), 1 + 21, "t = 0, 0.01, ..., 0.2");
+    let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+    assert!(trace.starts_with("time,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz\n"));
+    assert_eq!(trace.lines().count(), 1 + 2 * (10000 / 50 + 1));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for k in [
+        "steps",
+        "particles",
+        "removed",
+        "wall_seconds",
+        "particle_steps_per_second",
+        "threads",
+        "version",
+    ] {
+        assert!(summary.get(k).is_some(), "summary.json lacks {k}");
+    }
+    assert_eq!(summary["steps"], 10000);
+    let pvd = std::fs::read_to_string(out.join("vtk/particles.pvd")).unwrap();
+    assert_eq!(pvd.matches("particles_").count(), 21);
+    let vtu = std::fs::read(out.join("vtk/particles_000020.vtu")).unwrap();
+    let head = String::from_utf8_lossy(&vtu[..600.min(vtu.len())]);
+    assert!(
+        head.contains("UnstructuredGrid") && head.contains("NumberOfPoints=\"300\""),
+        "{head}"
+    );
+    // the scene as run, with defaults filled in, runs again to the same end state
+    let again = d.join("again");
+    let o = run(&[
+        "run",
+        out.join("scene.toml").to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(fin, std::fs::read_to_string(again.join("final.csv")).unwrap());
+    let text = std::fs::read_to_string(out.join("scene.toml")).unwrap();
+    assert!(
+        text.contains("skin") && text.contains("tangential_damping = true"),
+        "{text}"
+    );
+}
+
+#[test]
+fn same_input_same_bits_and_thread_count_does_not_matter() {
+    let d = tmp("determinism");
+    let scene = box_scene(&d, "");
+    let files = ["final.csv", "stats.csv", "trace.csv", "vtk/particles_000020.vtu"];
+    let mut results = Vec::new();
+    for (k, threads) in ["2", "2", "1"].iter().enumerate() {
+        let out = d.join(format!("out{k}"));
+        let o = run(&[
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--threads",
+            threads,
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        results.push(files.map(|f| std::fs::read(out.join(f)).unwrap()));
+    }
+    for (k, f) in files.iter().enumerate() {
+        assert!(results[0][k] == results[1][k], "{f}: two runs with 2 threads differ");
+        assert!(results[0][k] == results[2][k], "{f}: 1 and 2 threads differ");
+    }
+    // the run did something: particles fell and touched
+    let stats = String::from_utf8(results[0][1].clone()).unwrap();
+    let last: Vec<&str> = stats.lines().last().unwrap().split(',').collect();
+    assert!(last[4].parse::<usize>().unwrap() > 100, "contacts: {stats}");
+}
+
+#[test]
+fn heap_first_tenth_of_a_second_matches_liggghts_trajectories() {
+    // validation.md: heap, dt = 1e-5, mu = 0.3, seed 1, 10000 steps: positions to 1e-9 m.
+    let d = tmp("heapcheck");
+    let scene = root().join("examples/repose/scene.toml");
+    let o = run(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        d.to_str().unwrap(),
+        "--quiet",
+        "--set",
+        "simulation.dt=1e-5",
+        "--set",
+        "simulation.end_time=0.1",
+        "--set",
+        "output.vtk=false",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let reference =
+        std::fs::read_to_string(root().join("validation/liggghts/heap/heapcheck_mu0.3_s1_10000.txt")).unwrap();
+    let mut rows = reference.lines().skip_while(|l| !l.starts_with("ITEM: ATOMS")).skip(1);
+    let mut refmap = std::collections::HashMap::new();
+    for l in rows.by_ref() {
+        let f: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
+        if !f.is_empty() {
+            refmap.insert(f[0] as u64, f);
+        }
+    }
+    assert_eq!(refmap.len(), 2217);
+    let fin = std::fs::read_to_string(d.join("final.csv")).unwrap();
+    let (mut dx, mut dv, mut dw) = (0.0f64, 0.0f64, 0.0f64);
+    let mut n = 0;
+    for l in fin.lines().skip(1) {
+        let f: Vec<&str> = l.split(',').collect();
+        let id: u64 = f[0].parse().unwrap();
+        let v: Vec<f64> = f[3..12].iter().map(|x| x.parse().unwrap()).collect();
+        let r = &refmap[&id];
+        for k in 0..3 {
+            dx = dx.max((v[k] - r[1 + k]).abs());
+            dv = dv.max((v[3 + k] - r[4 + k]).abs());
+            dw = dw.max((v[6 + k] - r[7 + k]).abs());
+        }
+        n += 1;
+    }
+    println!("heap 0.1 s vs LIGGGHTS: max |dx| {dx:.2e} m, |dv| {dv:.2e} m/s, |dw| {dw:.2e} rad/s over {n}");
+    assert_eq!(n, 2217);
+    assert!(dx < 1e-9, "positions differ by {dx:e} m");
+    // round-off level (sphere-physics.md §13.5 reports 1.4e-17 m, 4.2e-14 m/s, 1e-11 rad/s)
+    assert!(dx < 1e-15 && dv < 1e-12 && dw < 1e-9, "dx {dx:e} dv {dv:e} dw {dw:e}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
+    // LIGGGHTS does 24 rebuilds after setup; we count the setup build too
+    assert_eq!(summary["neighbor_rebuilds"], 25);
+    let stats = std::fs::read_to_string(d.join("stats.csv")).unwrap();
+    let last: Vec<&str> = stats.lines().last().unwrap().split(',').collect();
+    assert_eq!(last[4], "48", "LIGGGHTS has 48 contacts at 0.1 s");
+}
+
+#[test]
+fn repose_reproduces_the_reference_metrics_of_liggghts_end_states() {
+    // summary.txt of the reference runs: (file, retained, height, repose angle, flank angle)
+    let summary = std::fs::read_to_string(root().join("validation/liggghts/heap/summary.txt")).unwrap();
+    let mut checked = 0;
+    for l in summary.lines().filter(|l| !l.starts_with('#') && l.contains("dt1e-5")) {
+        let f: Vec<&str> = l.split_whitespace().collect();
+        let file = root().join(format!("validation/liggghts/heap/final/final_{}.txt", f[0]));
+        if !file.exists() {
+            continue;
+        }
+        let o = run(&["repose", file.to_str().unwrap(), "--json"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(v["retained"].as_u64().unwrap().to_string(), f[1], "{}", f[0]);
+        assert!(
+            (v["height"].as_f64().unwrap() - f[2].parse::<f64>().unwrap()).abs() < 6e-5,
+            "{}",
+            f[0]
+        );
+        assert!(
+            (v["repose_angle_deg"].as_f64().unwrap() - f[3].parse::<f64>().unwrap()).abs() < 0.006,
+            "{}",
+            f[0]
+        );
+        assert!(
+            (v["flank_angle_deg"].as_f64().unwrap() - f[4].parse::<f64>().unwrap()).abs() < 0.006,
+            "{}",
+            f[0]
+        );
+        checked += 1;
+    }
+    assert!(checked >= 7, "checked {checked}");
+    // the one-line form and the plot
+    let d = tmp("repose");
+    let f = root().join("validation/liggghts/heap/final/final_heap_mu0.3_s1_dt1e-5.txt");
+    let png = d.join("heap.png");
+    let o = run(&["repose", f.to_str().unwrap(), "--plot", png.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        String::from_utf8_lossy(&o.stdout).trim(),
+        "repose_angle_deg=15.92 height=0.1142 retained=812 flank_angle_deg=19.28"
+    );
+    let bytes = std::fs::read(&png).unwrap();
+    assert!(bytes.starts_with(b"\x89PNG") && bytes.len() > 10_000);
+}
+
+/// Runs `check` and `run` on a scene and expects exit 2 with all `needles` in the message.
+fn expect_input_error(name: &str, scene_text: &str, files: &[(&str, &str)], needles: &[&str]) {
+    let d = tmp(name);
+    for (f, t) in files {
+        std::fs::write(d.join(f), t).unwrap();
+    }
+    let scene = d.join("scene.toml");
+    std::fs::write(&scene, scene_text).unwrap();
+    for cmd in ["check", "run"] {
+        let mut args = vec![cmd, scene.to_str().unwrap()];
+        let out = d.join("out");
+        if cmd == "run" {
+            args.extend(["--out", out.to_str().unwrap(), "--quiet"]);
+        }
+        let o = run(&args);
+        let msg = stderr(&o);
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "{name} ({cmd}): expected exit 2, got {:?}: {msg}",
+            o.status.code()
+        );
+        for n in needles {
+            assert!(msg.contains(n), "{name} ({cmd}): message lacks '{n}':\n{msg}");
+        }
+        assert!(msg.contains("fix:"), "{name}: message gives no fix:\n{msg}");
+        assert!(!msg.contains("panicked"), "{name}: panic:\n{msg}");
+        if cmd == "run" {
+            assert!(!out.join("final.csv").exists(), "{name}: partial output written");
+        }
+    }
+}
+
+const BASE: &str = r#"
+[simulation]
+dt = 1e-6
+end_time = 1e-5
+gravity = [0.0, -9.81, 0.0]
+[materials.glass]
+density = 2500.0
+youngs_modulus = 1e8
+poisson_ratio = 0.3
+[interactions.default]
+restitution = 0.5
+friction = 0.3
+[shapes.ball]
+kind = "sphere"
+diameter = 0.01
+[particles.col]
+kind = "file"
+file = "p.csv"
+shape = "ball"
+material = "glass"
+"#;
+
+const CSV: &str = "id,x,y,z\n1,0,0.1,0\n2,0,0.2,0\n";
+
+#[test]
+fn bad_scenes_exit_2_with_a_message_naming_the_key_and_the_fix() {
+    let c = [("p.csv", CSV)];
+    expect_input_error(
+        "unknown_key",
+        &BASE.replace("friction = 0.3", "friction = 0.3\nfricton = 1"),
+        &c,
+        &["scene.toml", "line", "fricton"],
+    );
+    expect_input_error(
+        "missing_material",
+        &BASE.replace("material = \"glass\"", "material = \"steel\""),
+        &c,
+        &["particles.col.material", "steel"],
+    );
+    expect_input_error(
+        "zero_modulus",
+        &BASE.replace("1e8", "0.0"),
+        &c,
+        &["materials.glass.youngs_modulus"],
+    );
+    expect_input_error(
+        "negative_modulus",
+        &BASE.replace("1e8", "-1e8"),
+        &c,
+        &["materials.glass.youngs_modulus"],
+    );
+    expect_input_error(
+        "poisson",
+        &BASE.replace("0.3\n[inter", "0.7\n[inter"),
+        &c,
+        &["materials.glass.poisson_ratio", "0.7"],
+    );
+    expect_input_error(
+        "restitution_zero",
+        &BASE.replace("restitution = 0.5", "restitution = 0.0"),
+        &c,
+        &["interactions.default.restitution"],
+    );
+    expect_input_error(
+        "restitution_big",
+        &BASE.replace("restitution = 0.5", "restitution = 1.5"),
+        &c,
+        &["interactions.default.restitution"],
+    );
+    expect_input_error(
+        "negative_friction",
+        &BASE.replace("friction = 0.3", "friction = -0.3"),
+        &c,
+        &["interactions.default.friction"],
+    );
+    expect_input_error(
+        "dt_rayleigh",
+        &BASE.replace("dt = 1e-6", "dt = 1e-3"),
+        &c,
+        &["simulation.dt", "Rayleigh"],
+    );
+    expect_input_error(
+        "dt_zero",
+        &BASE.replace("dt = 1e-6", "dt = 0.0"),
+        &c,
+        &["simulation.dt"],
+    );
+    expect_input_error(
+        "no_interaction",
+        &BASE.replace(
+            "[interactions.default]",
+            "[interactions.x]\npair = [\"glass\", \"glass2\"]",
+        ),
+        &c,
+        &["glass2"],
+    );
+    expect_input_error(
+        "missing_pair",
+        &BASE.replace("[interactions.default]\nrestitution = 0.5\nfriction = 0.3\n", ""),
+        &c,
+        &["no coefficients", "(glass, glass)"],
+    );
+    expect_input_error(
+        "unknown_shape",
+        &BASE.replace("shape = \"ball\"", "shape = \"cube\""),
+        &c,
+        &["particles.col.shape", "cube"],
+    );
+    expect_input_error(
+        "bad_kind",
+        &BASE.replace("kind = \"file\"", "kind = \"files\""),
+        &c,
+        &["files"],
+    );
+    expect_input_error("unreadable_csv", BASE, &[], &["p.csv", "cannot read"]);
+    expect_input_error(
+        "nan_csv",
+        BASE,
+        &[("p.csv", "id,x,y,z\n1,0,0.1,0\n2,0,NaN,0\n")],
+        &["p.csv", "line 3", "not finite"],
+    );
+    expect_input_error(
+        "duplicate_ids",
+        BASE,
+        &[("p.csv", "id,x,y,z\n1,0,0.1,0\n1,0,0.2,0\n")],
+        &["p.csv", "duplicate id 1"],
+    );
+    expect_input_error(
+        "overlap",
+        BASE,
+        &[("p.csv", "id,x,y,z\n1,0,0.1,0\n2,0,0.105,0\n")],
+        &["particles 1 and 2 overlap"],
+    );
+    expect_input_error("wall_overlap", &format!("{BASE}\n[walls.floor]\nkind = \"plane\"\npoint = [0.0, 0.1, 0.0]\nnormal = [0.0, 1.0, 0.0]\nmaterial = \"glass\"\n"), &c, &["overlaps wall 'floor'"]);
+    expect_input_error("zero_normal", &format!("{BASE}\n[walls.floor]\nkind = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 0.0]\nmaterial = \"glass\"\n"), &c, &["walls.floor.normal"]);
+    expect_input_error(
+        "outside_domain",
+        &format!("{BASE}\n[domain]\nmin = [-1.0, -1.0, -1.0]\nmax = [1.0, 0.15, 1.0]\n"),
+        &c,
+        &["outside the domain"],
+    );
+    expect_input_error(
+        "pack_overfull",
+        &BASE.replace(
+            "kind = \"file\"\nfile = \"p.csv\"",
+            "kind = \"pack\"\ncount = 100000\nregion = { box = { min = [0.0, 0.0, 0.0], max = [0.1, 0.1, 0.1] } }",
+        ),
+        &c,
+        &["particles.col", "placed only"],
+    );
+    expect_input_error(
+        "trace_id",
+        &format!("{BASE}\n[output]\ntrace = {{ ids = [99] }}\n"),
+        &c,
+        &["output.trace.ids", "99"],
+    );
+    expect_input_error("toml_syntax", "[simulation\ndt = 1", &c, &["not valid TOML"]);
+    expect_input_error(
+        "mesh_shape",
+        &BASE.replace(
+            "kind = \"sphere\"\ndiameter = 0.01",
+            "kind = \"mesh\"\nfile = \"x.stl\"",
+        ),
+        &c,
+        &["shapes.ball.kind", "not supported"],
+    );
+}
+
+#[test]
+fn bad_options_exit_2() {
+    let d = tmp("options");
+    std::fs::write(d.join("p.csv"), CSV).unwrap();
+    let scene = d.join("scene.toml");
+    std::fs::write(&scene, BASE).unwrap();
+    let s = scene.to_str().unwrap();
+    for (args, needle) in [
+        (vec!["run", s, "--set", "simulaton.dt=1"], "unknown path"),
+        (vec!["run", s, "--set", "simulation.dt"], "KEY=VALUE"),
+        (vec!["run", s, "--set", "simulation.dt=fast"], "simulation"),
+        (vec!["run", s, "--threads", "0"], "--threads"),
+        (vec!["run", "/nonexistent/scene.toml"], "cannot read"),
+        (vec!["run", s, "--bogus"], "--bogus"),
+        (vec!["repose", "/nonexistent/final.csv"], "cannot read"),
+        (vec!["repose", s, "--axis", "w"], "--axis"),
+    ] {
+        let o = run(&args);
+        let msg = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {msg}");
+        assert!(msg.contains(needle), "{args:?}: {msg}");
+        assert!(!msg.contains("panicked"), "{args:?}: {msg}");
+    }
+    // a valid --set changes the run
+    let o = run(&["check", s, "--set", "simulation.dt=2e-6"]);
+    assert!(o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("5 steps"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+}
+
+#[test]
+fn unstable_run_exits_3_after_writing_what_it_had() {
+    // two soft spheres thrown at each other at 300 m/s: they pass into each other
+    let d = tmp("unstable");
+    std::fs::write(d.join("p.csv"), "id,x,y,z,vy\n1,0,0.1,0,-300\n2,0,0.088,0,300\n").unwrap();
+    let scene = d.join("scene.toml");
+    std::fs::write(
+        &scene,
+        BASE.replace("end_time = 1e-5", "end_time = 1e-3").replace("1e8", "1e6"),
+    )
+    .unwrap();
+    let out = d.join("out");
+    let o = run(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    let msg = stderr(&o);
+    assert_eq!(o.status.code(), Some(3), "{msg}");
+    assert!(msg.contains("unstable") && msg.contains("step"), "{msg}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "unstable");
+    assert!(out.join("final.csv").exists());
+}

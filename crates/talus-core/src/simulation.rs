@@ -94,6 +94,8 @@ pub struct Simulation {
     pub removed: u64,
     /// Neighbour-list builds (including the first).
     pub rebuilds: u64,
+    /// Sum over the steps taken of the particles present in each (for throughput figures).
+    pub particle_steps: u64,
     /// Time per stage.
     pub timers: StageTimers,
     /// Set when the run became unstable; the caller stops.
@@ -136,6 +138,7 @@ impl Simulation {
             step: 0,
             removed: 0,
             rebuilds: 0,
+            particle_steps: 0,
             timers: StageTimers::default(),
             instability: None,
             stats: StepStats::default(),
@@ -189,6 +192,7 @@ impl Simulation {
         let t3 = Instant::now();
         let bad = integrate::half_kick(&mut self.particles, dt);
         self.step += 1;
+        self.particle_steps += self.particles.len() as u64;
         let t4 = Instant::now();
         self.timers.integrate += (t1 - t0) + (t4 - t3);
         self.timers.neighbor += t2 - t1;

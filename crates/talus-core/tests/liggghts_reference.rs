@@ -411,3 +411,45 @@ fn pair_oblique_spinning_impacts() {
         assert!(worst < ROUNDOFF, "{tag}: {worst:e}");
     }
 }
+
+#[test]
+fn stale_pair_history_survives_separation_until_the_next_rebuild() {
+    // stale.liggghts: a sphere bouncing on a fixed sphere while moving sideways, dt 1e-6.
+    // vx = 0.04: one rebuild after setup (log: "Neighbor list builds = 1"), so most impacts
+    // resume the previous shear; vx = 0.15: four rebuilds drop it in between (§5.2).
+    // Our count includes the setup build.
+    for (vx, tag, builds) in [(0.04, "vx0.04", 1), (0.15, "vx0.15", 4)] {
+        let mats = vec![material("t1", 1e8, 0.3, 2500.0), material("t2", 1e8, 0.3, 2500.0)];
+        let mut fixed = sphere(2, [0.0; 3], [0.0; 3], [0.0; 3], 0.02, 2500.0, 1);
+        fixed.fixed = true;
+        let parts = [
+            sphere(1, [0.0, 0.0203, 0.0], [vx, 0.0, 0.0], [0.0; 3], 0.02, 2500.0, 0),
+            fixed,
+        ];
+        let coeff = Interaction {
+            restitution: 0.6,
+            friction: 0.5,
+            rolling_friction: 0.0,
+        };
+        let g = Vec3::new(0.0, -9.81, 0.0);
+        let mut s = sim(1e-6, g, mats, coeff, &parts, vec![], ContactOptions::default());
+        let (cols, rel, _) = compare(tag, &mut s, &format!("stale/stale_{tag}.txt"), |s| {
+            let p = &s.particles;
+            vec![
+                p.pos[0].x,
+                p.pos[0].y,
+                p.vel[0].x,
+                p.vel[0].y,
+                p.omega[0].z,
+                p.force[0].x,
+                p.force[0].y,
+            ]
+        });
+        assert_all_below(tag, &cols, &rel, ROUNDOFF);
+        assert_eq!(
+            s.rebuilds,
+            builds + 1,
+            "{tag}: LIGGGHTS rebuilds the list {builds} time(s) after setup"
+        );
+    }
+}

@@ -288,7 +288,7 @@ impl Output {
         f.flush()?;
         let steps = sim.step;
         let pps = if info.wall_seconds > 0.0 {
-            (steps as f64 * sim.particles.len() as f64) / info.wall_seconds
+            sim.particle_steps as f64 / info.wall_seconds
         } else {
             0.0
         };
@@ -304,6 +304,7 @@ impl Output {
             "particle_steps_per_second": pps,
             "threads": info.threads,
             "version": env!("CARGO_PKG_VERSION"),
+            "particle_steps": sim.particle_steps,
             "neighbor_rebuilds": sim.rebuilds,
             "stage_seconds": {
                 "integrate": t.integrate.as_secs_f64(),

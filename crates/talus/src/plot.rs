@@ -50,6 +50,10 @@ pub struct ProfileSeries {
     pub fit: Option<(f64, f64, f64, f64)>,
     /// Angle shown in the legend, in degrees; NaN is shown as `nan`.
     pub angle_deg: f64,
+    /// Flank angle of the fit shown after it in the legend (NaN: not shown).
+    pub flank_deg: f64,
+    /// The fixed-base cone `(0, H)`–`(R_base, h_base)` the repose angle measures, drawn thin.
+    pub cone: Option<(f64, f64, f64, f64)>,
 }
 
 /// Registers [`FONT_BYTES`] as `"sans-serif"` the first time it is called;
@@ -66,10 +70,15 @@ fn ensure_font() -> Result<(), String> {
 
 /// Legend text of a series: its label and angle, `nan` when undefined.
 fn legend_text(s: &ProfileSeries) -> String {
-    if s.angle_deg.is_finite() {
-        format!("{}: {:.1}°", s.label, s.angle_deg)
+    let a = if s.angle_deg.is_finite() {
+        format!("{:.1}°", s.angle_deg)
     } else {
-        format!("{}: nan", s.label)
+        "nan".into()
+    };
+    if s.flank_deg.is_finite() {
+        format!("{}: {a} (flank fit {:.1}°)", s.label, s.flank_deg)
+    } else {
+        format!("{}: {a}", s.label)
     }
 }
 
@@ -142,6 +151,11 @@ pub fn plot_profiles(path: &Path, series: &[ProfileSeries], title: &str) -> Resu
             .copied()
             .filter(|&(x, y)| x.is_finite() && y.is_finite())
             .map(move |p| Circle::new(p, 2, colour.filled()));
+        if let Some((r0, h0, r1, h1)) = s.cone {
+            chart
+                .draw_series(LineSeries::new([(r0, h0), (r1, h1)], colour.mix(0.6).stroke_width(1)))
+                .map_err(|e| fail(&e))?;
+        }
         let drawn = chart.draw_series(dots).map_err(|e| fail(&e))?;
         match s.fit {
             Some((r0, h0, r1, h1)) => {
@@ -227,6 +241,8 @@ mod tests {
                 0.1 * radius * tan + 0.01,
             )),
             angle_deg: angle,
+            flank_deg: f64::NAN,
+            cone: Some((0.0, radius * tan, radius, 0.0)),
         }
     }
 
@@ -271,5 +287,8 @@ mod tests {
         assert_eq!(legend_text(&s), "a: 30.0°");
         s.angle_deg = f64::NAN;
         assert_eq!(legend_text(&s), "a: nan");
+        s.angle_deg = 16.04;
+        s.flank_deg = 20.0;
+        assert_eq!(legend_text(&s), "a: 16.0° (flank fit 20.0°)");
     }
 }

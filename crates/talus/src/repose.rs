@@ -89,6 +89,8 @@ pub fn repose(
             points: m.profile.clone(),
             fit,
             angle_deg: m.repose_angle_deg,
+            flank_deg: m.flank_angle_deg,
+            cone: Some((0.0, m.height, m.base_radius, m.base_top)),
         });
     }
     if json {
@@ -100,7 +102,11 @@ pub fn repose(
         println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
     }
     if let Some(p) = plot {
-        if let Err(e) = plot_profiles(p, &series, "Heap profile: bin tops and fitted flank") {
+        if let Err(e) = plot_profiles(
+            p,
+            &series,
+            "Heap profiles: bin tops, fixed-base cone (thin) and flank fit (thick)",
+        ) {
             eprintln!("error: {e}");
             return 2;
         }

@@ -228,7 +228,7 @@ pub fn run(
             sim.particles.len(),
             sim.removed,
             wall,
-            sim.step as f64 * sim.particles.len() as f64 / wall.max(1e-12),
+            sim.particle_steps as f64 / wall.max(1e-12),
             nthreads,
             out_dir.display()
         );

@@ -34,6 +34,13 @@ pub struct Particles {
     pub shape: Vec<u32>,
     /// Not integrated (LIGGGHTS: left out of `fix nve/sphere`).
     pub fixed: Vec<bool>,
+    /// Rigid body of general shape (mesh): integrated with the rigid-body rotation scheme and
+    /// its angular momentum; `false` for spheres, which follow LIGGGHTS's `nve/sphere`.
+    pub rigid: Vec<bool>,
+    /// Principal moments of inertia in the body frame [kg m²] (spheres: 0.4 m r² each).
+    pub inertia: Vec<Vec3>,
+    /// Angular momentum, world frame [kg m²/s] (rigid bodies; spheres integrate ω directly).
+    pub angmom: Vec<Vec3>,
 }
 
 /// One particle, for building a [`Particles`] store.
@@ -80,8 +87,21 @@ impl Particles {
         self.id.is_empty()
     }
 
-    /// Appends one particle.
+    /// Appends one sphere.
     pub fn push(&mut self, p: &ParticleInit) {
+        let m = sphere_mass(p.radius, p.density);
+        let i = 0.4 * m * p.radius * p.radius;
+        self.push_body(p, m, Vec3::splat(i), false);
+    }
+
+    /// Appends a rigid body of general shape: `p.radius` is its bounding radius about the centre
+    /// of mass, `p.orient` maps its body frame (principal axes) to the world, `inertia` holds its
+    /// principal moments; `p.density` is not used.
+    pub fn push_rigid(&mut self, p: &ParticleInit, mass: Real, inertia: Vec3) {
+        self.push_body(p, mass, inertia, true);
+    }
+
+    fn push_body(&mut self, p: &ParticleInit, mass: Real, inertia: Vec3, rigid: bool) {
         self.id.push(p.id);
         self.pos.push(p.pos);
         self.vel.push(p.vel);
@@ -90,10 +110,15 @@ impl Particles {
         self.force.push(Vec3::ZERO);
         self.torque.push(Vec3::ZERO);
         self.radius.push(p.radius);
-        self.mass.push(sphere_mass(p.radius, p.density));
+        self.mass.push(mass);
         self.material.push(p.material);
         self.shape.push(p.shape);
         self.fixed.push(p.fixed);
+        self.rigid.push(rigid);
+        self.inertia.push(inertia);
+        // L = R I Rᵀ ω
+        let q = p.orient;
+        self.angmom.push(q * (inertia * (q.inverse() * p.omega)));
     }
 
     /// Reorders every column so that new index `k` holds old index `order[k]`; `order` may be
@@ -115,6 +140,9 @@ impl Particles {
         apply(&mut self.material, order);
         apply(&mut self.shape, order);
         apply(&mut self.fixed, order);
+        apply(&mut self.rigid, order);
+        apply(&mut self.inertia, order);
+        apply(&mut self.angmom, order);
     }
 
     /// Storage index of the particle with this id (linear search; for occasional lookups).
@@ -123,7 +151,7 @@ impl Particles {
     }
 
     /// Translational plus rotational kinetic energy of the free particles [J]
-    /// (solid-sphere moment of inertia 0.4 m r²).
+    /// (spheres: moment of inertia 0.4 m r²; rigid bodies: ω·L/2).
     pub fn kinetic_energy(&self) -> Real {
         let mut e = 0.0;
         for i in 0..self.len() {
@@ -131,8 +159,13 @@ impl Particles {
                 continue;
             }
             let m = self.mass[i];
-            let r = self.radius[i];
-            e += 0.5 * m * self.vel[i].length_squared() + 0.5 * 0.4 * m * r * r * self.omega[i].length_squared();
+            let rot = if self.rigid[i] {
+                0.5 * self.omega[i].dot(self.angmom[i])
+            } else {
+                let r = self.radius[i];
+                0.5 * 0.4 * m * r * r * self.omega[i].length_squared()
+            };
+            e += 0.5 * m * self.vel[i].length_squared() + rot;
         }
         e
     }

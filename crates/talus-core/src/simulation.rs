@@ -18,6 +18,7 @@ use crate::math::Aabb;
 use crate::neighbor::verlet::{max_displacement_sq, SavedHistory, PAR_MIN};
 use crate::neighbor::{CellGrid, PairList, WallList};
 use crate::particles::Particles;
+use crate::shape::Shape;
 use crate::wall::Wall;
 use crate::{Real, Vec3};
 use rayon::prelude::*;
@@ -88,6 +89,8 @@ pub struct Simulation {
     pub particles: Particles,
     /// Walls.
     pub walls: Vec<Wall>,
+    /// Shapes, indexed by `Particles::shape` (may be empty when every particle is a sphere).
+    pub shapes: Vec<Shape>,
     /// Steps taken.
     pub step: u64,
     /// Particles removed for leaving the domain.
@@ -135,6 +138,7 @@ impl Simulation {
             pair_params,
             particles,
             walls,
+            shapes: Vec::new(),
             step: 0,
             removed: 0,
             rebuilds: 0,
@@ -406,7 +410,7 @@ impl Simulation {
         for i in 0..p.len() {
             grid.for_each_near(grid.cell_of[i], |j| {
                 let j = j as usize;
-                if j <= i || (p.fixed[i] && p.fixed[j]) {
+                if j <= i || (p.fixed[i] && p.fixed[j]) || p.rigid[i] || p.rigid[j] {
                     return;
                 }
                 let d = p.radius[i] + p.radius[j] - p.pos[i].distance(p.pos[j]);

@@ -8,11 +8,14 @@ use crate::error::{InputError, InputErrors};
 use crate::scene::{GroupSec, LoadedScene, RegionSec, ShapeSec, WallSec};
 use std::collections::{BTreeMap, HashSet};
 use std::path::Path;
+use std::sync::Arc;
 use talus_core::contact::ContactOptions;
 use talus_core::material::{Interaction, Material, PairTable};
 use talus_core::math::Aabb;
 use talus_core::pack::{self, Region};
 use talus_core::particles::{ParticleInit, Particles};
+use talus_core::rng::Rng;
+use talus_core::shape::{MeshShape, Shape};
 use talus_core::timestep::rayleigh_time;
 use talus_core::wall::Wall;
 use talus_core::{Quat, SimConfig, Simulation, Vec3};
@@ -53,26 +56,30 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
     let f: &Path = &ls.path;
     let mut errs: Vec<InputError> = Vec::new();
     let mut warnings = Vec::new();
-    let mut e = |key: &str, msg: String, hint: &str| errs.push(InputError::new(f, key, msg, hint));
+    macro_rules! e {
+        ($key:expr, $msg:expr, $hint:expr $(,)?) => {
+            errs.push(scene_error(f, $key, $msg, $hint))
+        };
+    }
 
     // [simulation]
     let sim = &s.simulation;
     if !(sim.dt > 0.0 && sim.dt.is_finite()) {
-        e(
+        e!(
             "simulation.dt",
             format!("time step {} must be positive", sim.dt),
             "set dt to a positive value such as 1e-6",
         );
     }
     if !(sim.end_time >= 0.0 && sim.end_time.is_finite()) {
-        e(
+        e!(
             "simulation.end_time",
             format!("end time {} must be >= 0", sim.end_time),
             "set end_time in seconds",
         );
     }
     if !finite3(&sim.gravity) {
-        e(
+        e!(
             "simulation.gravity",
             "gravity must be finite".into(),
             "give three finite numbers, e.g. [0.0, -9.81, 0.0]",
@@ -85,7 +92,7 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
                 max: v3(d.max),
             })
         } else {
-            e(
+            e!(
                 "domain",
                 "min must be below max on every axis".into(),
                 "give domain.min and domain.max as finite [x, y, z] with min < max",
@@ -95,7 +102,7 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
     });
     if let Some(sk) = s.neighbor.skin {
         if !(sk > 0.0 && sk.is_finite()) {
-            e(
+            e!(
                 "neighbor.skin",
                 format!("skin {sk} must be positive"),
                 "a skin of 10–20 % of the particle diameter is typical",
@@ -109,21 +116,21 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
     for (name, m) in &s.materials {
         let key = |k: &str| format!("materials.{name}.{k}");
         if !(m.density > 0.0 && m.density.is_finite()) {
-            e(
+            e!(
                 &key("density"),
                 format!("density {} must be positive", m.density),
                 "give the density in kg/m3, e.g. 2650.0",
             );
         }
         if m.youngs_modulus.is_nan() || m.youngs_modulus <= 0.0 {
-            e(
+            e!(
                 &key("youngs_modulus"),
                 format!("Young's modulus {} must be positive", m.youngs_modulus),
                 "give the modulus in Pa, e.g. 5e8 (inf makes a rigid wall material)",
             );
         }
         if !(0.0..=0.5).contains(&m.poisson_ratio) {
-            e(
+            e!(
                 &key("poisson_ratio"),
                 format!("Poisson ratio {} is outside [0, 0.5]", m.poisson_ratio),
                 "use a value between 0 and 0.5, e.g. 0.3",
@@ -144,21 +151,21 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
     for (name, it) in &s.interactions {
         let key = |k: &str| format!("interactions.{name}.{k}");
         if !(it.restitution > 0.0 && it.restitution <= 1.0) {
-            e(
+            e!(
                 &key("restitution"),
                 format!("restitution {} is outside (0, 1]", it.restitution),
                 "use a value above 0 and at most 1 (1: elastic)",
             );
         }
         if !(it.friction >= 0.0 && it.friction.is_finite()) {
-            e(
+            e!(
                 &key("friction"),
                 format!("friction {} must be >= 0", it.friction),
                 "use a finite value >= 0",
             );
         }
         if !(it.rolling_friction >= 0.0 && it.rolling_friction.is_finite()) {
-            e(
+            e!(
                 &key("rolling_friction"),
                 format!("rolling friction {} must be >= 0", it.rolling_friction),
                 "use a finite value >= 0 (0: none)",
@@ -171,7 +178,7 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
         };
         match (&it.pair, name.as_str()) {
             (None, "default") => default = Some(coeff),
-            (None, _) => e(
+            (None, _) => e!(
                 &key("pair"),
                 "missing the two material names".into(),
                 "add pair = [\"a\", \"b\"], or name the table [interactions.default]",
@@ -180,7 +187,7 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
                 (Some(ia), Some(ib)) => {
                     let k = (ia.min(ib), ia.max(ib));
                     if let Some((other, _)) = pair_coeff.insert(k, (name.clone(), coeff)) {
-                        e(
+                        e!(
                             &key("pair"),
                             format!("the pair ({a}, {b}) is also given by [interactions.{other}]"),
                             "keep one entry per material pair",
@@ -189,7 +196,7 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
                 }
                 _ => {
                     let missing = if mat_index(a).is_none() { a } else { b };
-                    e(
+                    e!(
                         &key("pair"),
                         format!("unknown material '{missing}'"),
                         &format!("define [materials.{missing}] or use one of: {}", list(&mat_names)),
@@ -201,14 +208,14 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
 
     // [contact]
     if s.contact.sphere_model != "hertz_mindlin" {
-        e(
+        e!(
             "contact.sphere_model",
             format!("unknown sphere model '{}'", s.contact.sphere_model),
             "the available model is \"hertz_mindlin\"",
         );
     }
     if !["volumetric", "volumetric_hertz"].contains(&s.contact.mesh_model.as_str()) {
-        e(
+        e!(
             "contact.mesh_model",
             format!("unknown mesh model '{}'", s.contact.mesh_model),
             "use \"volumetric\" or \"volumetric_hertz\"",
@@ -218,25 +225,55 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
     // [shapes]
     let shape_names: Vec<String> = s.shapes.keys().cloned().collect();
     let mut shape_diam = Vec::new();
+    let mut shapes: Vec<Shape> = Vec::new();
     for (name, sh) in &s.shapes {
         match sh {
             ShapeSec::Sphere { diameter } => {
                 if !(*diameter > 0.0 && diameter.is_finite()) {
-                    e(
+                    e!(
                         &format!("shapes.{name}.diameter"),
                         format!("diameter {diameter} must be positive"),
                         "give the diameter in m",
                     );
                 }
                 shape_diam.push(*diameter);
+                shapes.push(Shape::Sphere { radius: 0.5 * diameter });
             }
-            ShapeSec::Mesh { .. } => {
-                e(
-                    &format!("shapes.{name}.kind"),
-                    "mesh particle shapes are not supported by this version of Talus yet".into(),
-                    "use kind = \"sphere\"; STL particles arrive with the mesh-particle release",
-                );
+            ShapeSec::Mesh {
+                file,
+                scale,
+                curvature_factor,
+            } => {
                 shape_diam.push(f64::NAN);
+                let key = |k: &str| format!("shapes.{name}.{k}");
+                if !(*scale > 0.0 && scale.is_finite()) {
+                    e!(
+                        &key("scale"),
+                        format!("scale {scale} must be positive"),
+                        "e.g. scale = 0.001 for a file in mm"
+                    );
+                    shapes.push(Shape::Sphere { radius: f64::NAN });
+                    continue;
+                }
+                if !(*curvature_factor > 0.0 && curvature_factor.is_finite()) {
+                    e!(
+                        &key("curvature_factor"),
+                        format!("curvature factor {curvature_factor} must be positive"),
+                        "C_l of eq. 7: 4 for flat faces, 0.55 for spheres",
+                    );
+                }
+                match load_mesh_shape(&ls.resolve(file), *scale, *curvature_factor) {
+                    Ok((shape, warns)) => {
+                        for w in warns {
+                            warnings.push(format!("shape '{name}' ({}): {w}", file.display()));
+                        }
+                        shapes.push(Shape::Mesh(Arc::new(shape)));
+                    }
+                    Err(err) => {
+                        errs.push(err);
+                        shapes.push(Shape::Sphere { radius: f64::NAN });
+                    }
+                }
             }
         }
     }
@@ -255,7 +292,7 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
                 let nv = v3(*normal);
                 let ok_geom = finite3(point) && finite3(normal) && nv.length() > 0.0;
                 if !ok_geom {
-                    e(
+                    e!(
                         &format!("walls.{name}.normal"),
                         "the plane needs a finite point and a non-zero normal".into(),
                         "e.g. point = [0.0, 0.0, 0.0], normal = [0.0, 1.0, 0.0]",
@@ -267,14 +304,14 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
                         wall_names.push(name.clone());
                     }
                     Some(_) => {}
-                    None => e(
+                    None => e!(
                         &format!("walls.{name}.material"),
                         format!("unknown material '{material}'"),
                         &format!("define [materials.{material}] or use one of: {}", list(&mat_names)),
                     ),
                 }
             }
-            WallSec::Mesh { .. } => e(
+            WallSec::Mesh { .. } => e!(
                 &format!("walls.{name}.kind"),
                 "STL mesh walls are not supported by this version of Talus yet".into(),
                 "use kind = \"plane\" walls for now",
@@ -286,7 +323,14 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
     struct Pending {
         group: String,
         init: ParticleInit,
+        /// Mass and principal inertia of a rigid (mesh) body; `None` for spheres.
+        rigid: Option<(f64, Vec3)>,
     }
+    // mass and principal moments of a mesh body of shape `si` and material `mi`
+    let rigid_of = |si: usize, mi: usize| match &shapes[si] {
+        Shape::Mesh(m) => Some((materials[mi].density * m.volume, materials[mi].density * m.unit_inertia)),
+        Shape::Sphere { .. } => None,
+    };
     let mut parts: Vec<Pending> = Vec::new();
     let group_order: Vec<&String> = {
         let mut names: Vec<&String> = s.particles.keys().collect();
@@ -350,19 +394,35 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
                                 continue;
                             }
                         }
-                        let d = r.diameter.unwrap_or(shape_diam[si]);
+                        let q_file = r
+                            .quat
+                            .map(|q| Quat::from_xyzw(q[1], q[2], q[3], q[0]))
+                            .unwrap_or(Quat::IDENTITY);
+                        let (radius, orient) = match &shapes[si] {
+                            Shape::Sphere { radius } => (r.diameter.map_or(*radius, |d| 0.5 * d), Quat::IDENTITY),
+                            Shape::Mesh(m) => {
+                                if r.diameter.is_some() {
+                                    errs.push(InputError::new(
+                                        &path,
+                                        format!("line {}", r.line),
+                                        format!("a diameter or radius is given for a particle of mesh shape '{shape}'"),
+                                        "sizes of mesh particles come from the shape's STL and scale: drop the column",
+                                    ));
+                                    continue;
+                                }
+                                (m.bounding_radius, m.body_orientation(q_file))
+                            }
+                        };
                         parts.push(Pending {
                             group: gname.clone(),
+                            rigid: rigid_of(si, mi),
                             init: ParticleInit {
                                 id: r.id,
                                 pos: v3(r.pos),
                                 vel: v3(r.vel),
                                 omega: v3(r.omega),
-                                orient: r
-                                    .quat
-                                    .map(|q| Quat::from_xyzw(q[1], q[2], q[3], q[0]))
-                                    .unwrap_or(Quat::IDENTITY),
-                                radius: 0.5 * d,
+                                orient,
+                                radius,
                                 density: materials[mi].density,
                                 material: mi as u32,
                                 shape: si as u32,
@@ -397,7 +457,7 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
             material,
             seed,
             velocity,
-            random_orientation: _,
+            random_orientation,
         } = &s.particles[gname]
         {
             let Some((si, mi)) = group_refs(gname, shape, material, &mut errs) else {
@@ -452,10 +512,15 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
                 ));
                 continue;
             }
-            let r = 0.5 * shape_diam[si];
+            let r = match &shapes[si] {
+                Shape::Sphere { radius } => *radius,
+                Shape::Mesh(m) => m.bounding_radius,
+            };
             if r.is_nan() || r <= 0.0 {
                 continue;
             }
+            // orientations from their own stream, so that they do not change the positions
+            let mut orng = Rng::new(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0x5EED);
             let existing: Vec<(Vec3, f64)> = parts.iter().map(|p| (p.init.pos, p.init.radius)).collect();
             match pack::pack(&region, *count, r, *seed, &existing, &walls) {
                 Err(pe) => errs.push(InputError::new(
@@ -466,14 +531,26 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
                 )),
                 Ok(pts) => {
                     for c in pts {
+                        let orient = match &shapes[si] {
+                            Shape::Mesh(m) => {
+                                let q_file = if *random_orientation {
+                                    random_quat(&mut orng)
+                                } else {
+                                    Quat::IDENTITY
+                                };
+                                m.body_orientation(q_file)
+                            }
+                            Shape::Sphere { .. } => Quat::IDENTITY,
+                        };
                         parts.push(Pending {
                             group: gname.clone(),
+                            rigid: rigid_of(si, mi),
                             init: ParticleInit {
                                 id: next_id,
                                 pos: c,
                                 vel: v3(*velocity),
                                 omega: Vec3::ZERO,
-                                orient: Quat::IDENTITY,
+                                orient,
                                 radius: r,
                                 density: materials[mi].density,
                                 material: mi as u32,
@@ -564,7 +641,17 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
     // geometry checks on the assembled particles
     let mut particles = Particles::default();
     for p in &parts {
-        particles.push(&p.init);
+        match p.rigid {
+            Some((mass, inertia)) => particles.push_rigid(&p.init, mass, inertia),
+            None => particles.push(&p.init),
+        }
+    }
+    if parts.iter().any(|p| p.rigid.is_some()) {
+        warnings.push(
+            "mesh particles move as free rigid bodies (gravity, spin); their contacts with other particles and \
+             walls are not modelled by this version of Talus yet"
+                .into(),
+        );
     }
     for p in &parts {
         if let Some(d) = &domain {
@@ -601,7 +688,7 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
     }
     let dmax = parts.iter().map(|p| 2.0 * p.init.radius).fold(0.0, f64::max);
     let skin = s.neighbor.skin.unwrap_or(if dmax > 0.0 { 0.15 * dmax } else { 1e-3 });
-    let sim_obj = Simulation::new(
+    let mut sim_obj = Simulation::new(
         SimConfig {
             dt: sim.dt,
             gravity: v3(sim.gravity),
@@ -624,6 +711,7 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
         particles,
         walls,
     );
+    sim_obj.shapes = shapes;
     let overlaps = sim_obj.initial_overlaps(OVERLAP_TOLERANCE);
     for (a, b, d) in overlaps.iter().take(10) {
         errs.push(InputError::new(
@@ -645,12 +733,11 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
     let mut t_r = f64::INFINITY;
     for p in &parts {
         let m = &sim_obj.materials[p.init.material as usize];
-        t_r = t_r.min(rayleigh_time(
-            p.init.radius,
-            m.density,
-            m.youngs_modulus,
-            m.poisson_ratio,
-        ));
+        let r = match &sim_obj.shapes[p.init.shape as usize] {
+            Shape::Mesh(m) => m.equivalent_radius(),
+            Shape::Sphere { .. } => p.init.radius,
+        };
+        t_r = t_r.min(rayleigh_time(r, m.density, m.youngs_modulus, m.poisson_ratio));
     }
     if sim.dt > t_r {
         errs.push(InputError::new(f, "simulation.dt", format!("dt = {:e} s is {:.0} % of the Rayleigh time {:.3e} s of the smallest, softest particle: the run would be unstable", sim.dt, 100.0 * sim.dt / t_r, t_r), format!("use dt <= {:.2e} s (20 % of the Rayleigh time)", RAYLEIGH_WARN * t_r)));
@@ -689,4 +776,37 @@ fn list<S: AsRef<str>>(names: &[S]) -> String {
     } else {
         names.iter().map(|n| n.as_ref()).collect::<Vec<_>>().join(", ")
     }
+}
+
+/// A uniformly distributed random rotation (Shoemake 1992).
+fn random_quat(rng: &mut Rng) -> Quat {
+    let (u1, u2, u3) = (rng.uniform(), rng.uniform(), rng.uniform());
+    let tau = 2.0 * std::f64::consts::PI;
+    let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
+    Quat::from_xyzw(
+        a * (tau * u2).sin(),
+        a * (tau * u2).cos(),
+        b * (tau * u3).sin(),
+        b * (tau * u3).cos(),
+    )
+    .normalize()
+}
+
+/// Reads, scales, checks and prepares a mesh shape; repairs made are returned as warnings.
+pub fn load_mesh_shape(path: &Path, scale: f64, curvature_factor: f64) -> Result<(MeshShape, Vec<String>), InputError> {
+    let raw = crate::stl::read_stl(path)?;
+    let scaled: Vec<[Vec3; 3]> = raw.iter().map(|t| t.map(|v| v * scale)).collect();
+    let (mesh, warnings) = talus_core::mesh::repair::build(&scaled).map_err(|e| {
+        InputError::new(
+            path,
+            "",
+            e.to_string(),
+            "repair the mesh in a mesh editor (it must be a closed, watertight solid)",
+        )
+    })?;
+    Ok((MeshShape::new(&mesh, curvature_factor), warnings))
+}
+
+fn scene_error(file: &Path, key: &str, msg: String, hint: &str) -> InputError {
+    InputError::new(file, key, msg, hint)
 }

@@ -8,4 +8,5 @@ pub mod error;
 pub mod output;
 pub mod scene;
 pub mod state;
+pub mod stl;
 pub mod vtk;

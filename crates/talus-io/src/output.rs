@@ -7,7 +7,9 @@ use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 use talus_core::math::Aabb;
+use talus_core::shape::Shape;
 use talus_core::wall::Wall;
+use talus_core::Quat;
 use talus_core::{Simulation, Vec3};
 
 /// What `summary.json` reports besides the simulation itself.
@@ -168,7 +170,7 @@ impl Output {
             let omega = pick3(&p.omega);
             let force = pick3(&p.force);
             let id: Vec<u64> = order.iter().map(|&i| p.id[i]).collect();
-            let radius: Vec<f64> = order.iter().map(|&i| p.radius[i]).collect();
+            let radius: Vec<f64> = order.iter().map(|&i| file_orientation_and_radius(sim, i).1).collect();
             let fixed: Vec<i32> = order.iter().map(|&i| p.fixed[i] as i32).collect();
             let shape: Vec<i32> = order.iter().map(|&i| p.shape[i] as i32).collect();
             let name = format!("particles_{:06}.vtu", self.snapshots);
@@ -206,6 +208,11 @@ impl Output {
             series.push(sim.time(), name, 0)?;
             if let Some(w) = &self.walls_file {
                 series.push(sim.time(), w.clone(), 1)?;
+            }
+            if sim.particles.rigid.iter().any(|&r| r) {
+                let name = format!("bodies_{:06}.vtp", self.snapshots);
+                write_bodies(&series.dir().join(&name), sim, &order)?;
+                series.push(sim.time(), name, 2)?;
             }
         }
         self.snapshots += 1;
@@ -262,7 +269,8 @@ impl Output {
         writeln!(f, "id,shape,fixed,x,y,z,vx,vy,vz,wx,wy,wz,qw,qx,qy,qz,radius")?;
         let p = &sim.particles;
         for i in Self::id_order(sim) {
-            let (x, v, w, q) = (p.pos[i], p.vel[i], p.omega[i], p.orient[i]);
+            let (x, v, w) = (p.pos[i], p.vel[i], p.omega[i]);
+            let (q, radius) = file_orientation_and_radius(sim, i);
             writeln!(
                 f,
                 "{},{},{},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}",
@@ -282,7 +290,7 @@ impl Output {
                 q.x,
                 q.y,
                 q.z,
-                p.radius[i]
+                radius
             )?;
         }
         f.flush()?;
@@ -318,4 +326,47 @@ impl Output {
             serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n",
         )
     }
+}
+
+/// Orientation of particle `i` in the interface's convention (file frame to world) and the
+/// radius reported for it (sphere radius, or the volume-equivalent radius of a mesh).
+fn file_orientation_and_radius(sim: &Simulation, i: usize) -> (Quat, f64) {
+    let p = &sim.particles;
+    match sim.shapes.get(p.shape[i] as usize) {
+        Some(Shape::Mesh(m)) if p.rigid[i] => (m.file_orientation(p.orient[i]), m.equivalent_radius()),
+        _ => (p.orient[i], p.radius[i]),
+    }
+}
+
+/// All mesh bodies of a snapshot as one surface, with the particle id of every triangle.
+fn write_bodies(path: &Path, sim: &Simulation, order: &[usize]) -> io::Result<()> {
+    let p = &sim.particles;
+    let mut pts = Vec::new();
+    let mut tris = Vec::new();
+    let mut ids = Vec::new();
+    for &i in order {
+        let Some(Shape::Mesh(m)) = sim.shapes.get(p.shape[i] as usize) else {
+            continue;
+        };
+        if !p.rigid[i] {
+            continue;
+        }
+        let base = pts.len() as u32;
+        pts.extend(
+            m.body_mesh
+                .vertices
+                .iter()
+                .map(|v| (p.pos[i] + p.orient[i] * *v).to_array()),
+        );
+        for t in &m.body_mesh.triangles {
+            tris.push([base + t[0], base + t[1], base + t[2]]);
+            ids.push(p.id[i]);
+        }
+    }
+    vtk::write_polydata_vtp_file(
+        path,
+        &pts,
+        Polygons::Triangles(&tris),
+        &[DataArray::U64 { name: "id", data: &ids }],
+    )
 }

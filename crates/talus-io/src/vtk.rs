@@ -8,6 +8,9 @@
 //!   velocity, particle id, flags, ...).
 //! * `.vtp` — [`write_polydata_vtp`]: a `PolyData` surface made of triangles
 //!   or general polygons (walls, mesh bodies), plus per-cell data arrays.
+//! * `.vti` — [`write_image_vti`]: an `ImageData` grid of cubic cells
+//!   (e.g. the solid volume fraction of a mesh body) with per-cell data
+//!   arrays in VTK's order (x fastest, then y, then z).
 //! * `.pvd` — [`write_pvd`] / [`PvdSeries`]: a `Collection` that ties
 //!   snapshots to simulation times so ParaView shows them as one time series.
 //!
@@ -254,6 +257,55 @@ pub fn write_polydata_vtp(
     doc.finish(w)
 }
 
+/// Writes an `ImageData` grid (`.vti`) of `dims = [nx, ny, nz]` cubic cells
+/// of edge `spacing` whose first point (the lower corner of cell `(0, 0, 0)`)
+/// is at `origin`, with the given per-cell data arrays.
+///
+/// The extent is `0 nx 0 ny 0 nz` in points; every array in `cell_data`
+/// must have `nx * ny * nz` tuples, cell `(i, j, k)` at index
+/// `i + nx * (j + ny * k)`. `origin` and `spacing` are written with `{:?}`,
+/// which round-trips every finite `f64`; non-finite values and a spacing
+/// `<= 0` are rejected. A zero dimension gives a valid grid without cells.
+pub fn write_image_vti(
+    w: &mut impl Write,
+    origin: [f64; 3],
+    spacing: f64,
+    dims: [usize; 3],
+    cell_data: &[DataArray<'_>],
+) -> io::Result<()> {
+    if !origin.iter().all(|o| o.is_finite()) {
+        return Err(invalid(format!("image origin must be finite, got {origin:?}")));
+    }
+    if !(spacing.is_finite() && spacing > 0.0) {
+        return Err(invalid(format!(
+            "image spacing must be positive and finite, got {spacing}"
+        )));
+    }
+    let n_cells = dims
+        .iter()
+        .try_fold(1usize, |n, &d| n.checked_mul(d))
+        .ok_or_else(|| invalid(format!("image of {dims:?} cells is too large")))?;
+    to_i64(n_cells)?;
+    check_arrays(cell_data, n_cells, "cell")?;
+
+    let [nx, ny, nz] = dims;
+    let extent = format!("0 {nx} 0 {ny} 0 {nz}");
+    let [ox, oy, oz] = origin;
+    let h = spacing;
+    let mut doc = Doc::with_attributes(
+        "ImageData",
+        &format!(
+            " WholeExtent=\"{extent}\" Origin=\"{ox:?} {oy:?} {oz:?}\" Spacing=\"{h:?} {h:?} {h:?}\" \
+             Direction=\"1 0 0 0 1 0 0 0 1\""
+        ),
+    );
+    let _ = writeln!(doc.xml, "    <Piece Extent=\"{extent}\">");
+    doc.xml.push_str("      <PointData>\n      </PointData>\n");
+    doc.attribute_section("CellData", cell_data);
+    doc.xml.push_str("    </Piece>\n");
+    doc.finish(w)
+}
+
 /// Writes a ParaView `.pvd` collection: one `DataSet` per entry
 /// `(time, file, part)`, where `file` is the snapshot path relative to the
 /// `.pvd` file and `part` distinguishes several files at the same time
@@ -298,6 +350,18 @@ pub fn write_polydata_vtp_file(
     cell_data: &[DataArray<'_>],
 ) -> io::Result<()> {
     write_file_atomic(path.as_ref(), |w| write_polydata_vtp(w, points, polys, cell_data))
+}
+
+/// [`write_image_vti`] to a file at `path` (written as `<path>.tmp`, then
+/// renamed into place).
+pub fn write_image_vti_file(
+    path: impl AsRef<Path>,
+    origin: [f64; 3],
+    spacing: f64,
+    dims: [usize; 3],
+    cell_data: &[DataArray<'_>],
+) -> io::Result<()> {
+    write_file_atomic(path.as_ref(), |w| write_image_vti(w, origin, spacing, dims, cell_data))
 }
 
 /// [`write_pvd`] to a file at `path` (written as `<path>.tmp`, then
@@ -496,12 +560,18 @@ struct Doc<'a> {
 
 impl<'a> Doc<'a> {
     fn new(kind: &'static str) -> Self {
+        Self::with_attributes(kind, "")
+    }
+
+    /// A document whose dataset element carries `attributes` (text placed
+    /// right after the element name, starting with a space).
+    fn with_attributes(kind: &'static str, attributes: &str) -> Self {
         let mut xml = String::with_capacity(2048);
         let _ = write!(
             xml,
             "<?xml version=\"1.0\"?>\n\
              <VTKFile type=\"{kind}\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  \
-             <{kind}>\n"
+             <{kind}{attributes}>\n"
         );
         Self {
             kind,
@@ -1005,6 +1075,89 @@ mod tests {
         write_polydata_vtp(&mut out, &[], Polygons::Triangles(&[]), &[]).unwrap();
         let (_, tags, data) = split(&out);
         assert!(blocks(&tags, data).iter().all(|b| b.is_empty()));
+    }
+
+    #[test]
+    fn vti_round_trip_and_validation() {
+        let dims = [3usize, 2, 4];
+        let n = 24usize;
+        let lambda: Vec<f64> = (0..n).map(|i| (i as f64).sqrt() / 7.0).collect();
+        let vel: Vec<[f64; 3]> = (0..n).map(|i| [i as f64, -0.5 * i as f64, 1e-300]).collect();
+        let ids: Vec<i32> = (0..n).map(|i| (i * i) as i32 - 50).collect();
+        let arrays = [
+            DataArray::F64 {
+                name: "lambda",
+                data: &lambda,
+            },
+            DataArray::Vec3F64 { name: "v", data: &vel },
+            DataArray::I32 { name: "id", data: &ids },
+        ];
+        let origin = [-0.1, 0.2 + 0.1, 1e-7];
+        let mut out = Vec::new();
+        write_image_vti(&mut out, origin, 0.25, dims, &arrays).unwrap();
+        let (header, tags, data) = split(&out);
+        assert!(header.contains(
+            "<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">"
+        ));
+        assert!(header.contains(
+            "<ImageData WholeExtent=\"0 3 0 2 0 4\" Origin=\"-0.1 0.30000000000000004 1e-7\" \
+             Spacing=\"0.25 0.25 0.25\" Direction=\"1 0 0 0 1 0 0 0 1\">"
+        ));
+        assert!(header.contains("<Piece Extent=\"0 3 0 2 0 4\">"));
+        assert!(header.contains("<PointData>\n      </PointData>\n      <CellData>\n"));
+        assert!(header.ends_with("    </Piece>\n  </ImageData>\n  "));
+        let names: Vec<_> = tags.iter().map(|t| (t.name.as_str(), t.ty.as_str(), t.comps)).collect();
+        assert_eq!(
+            names,
+            [("lambda", "Float64", 1), ("v", "Float64", 3), ("id", "Int32", 1)]
+        );
+        let b = blocks(&tags, data);
+        assert_eq!(f64s(b[0]), lambda);
+        assert_eq!(f64s(b[1]), vel.iter().flatten().copied().collect::<Vec<_>>());
+        assert_eq!(i32s(b[2]), ids);
+
+        // Empty grid, then invalid inputs: nothing written.
+        let mut out = Vec::new();
+        write_image_vti(
+            &mut out,
+            [0.0; 3],
+            1.0,
+            [0, 5, 5],
+            &[DataArray::F64 { name: "l", data: &[] }],
+        )
+        .unwrap();
+        let (header, tags, data) = split(&out);
+        assert!(header.contains("WholeExtent=\"0 0 0 5 0 5\""));
+        assert!(blocks(&tags, data)[0].is_empty());
+        let mut out = Vec::new();
+        let short = [DataArray::F64 {
+            name: "l",
+            data: &lambda[..23],
+        }];
+        type Case<'a> = ([f64; 3], f64, [usize; 3], &'a [DataArray<'a>]);
+        let bad: [Case<'_>; 5] = [
+            ([0.0; 3], 0.25, dims, &short),
+            ([f64::NAN, 0.0, 0.0], 0.25, dims, &arrays),
+            ([0.0; 3], 0.0, dims, &arrays),
+            ([0.0; 3], f64::INFINITY, dims, &arrays),
+            ([0.0; 3], 1.0, [usize::MAX, 2, 1], &[]),
+        ];
+        for (o, h, d, a) in bad {
+            let e = write_image_vti(&mut out, o, h, d, a).unwrap_err();
+            assert_eq!(e.kind(), io::ErrorKind::InvalidInput);
+        }
+        assert!(out.is_empty());
+
+        // File variant: atomic write, same bytes.
+        let dir = std::env::temp_dir().join(format!("talus_vti_test_{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("lambda.vti");
+        write_image_vti_file(&path, origin, 0.25, dims, &arrays).unwrap();
+        let mut want = Vec::new();
+        write_image_vti(&mut want, origin, 0.25, dims, &arrays).unwrap();
+        assert_eq!(fs::read(&path).unwrap(), want);
+        assert!(!dir.join("lambda.vti.tmp").exists());
+        fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

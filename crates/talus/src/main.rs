@@ -2,9 +2,18 @@
 //!
 //! Exit status: 0 success, 2 bad input (scene, CSV, options), 3 run aborted as unstable.
 
+/// `println!` that ignores a closed stdout (e.g. `talus mass X.stl | head -1`) instead of panicking.
+macro_rules! outln {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($t)*);
+    }};
+}
+
 mod plot;
 mod repose;
 mod run;
+mod shape_cmd;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -69,6 +78,43 @@ enum Command {
         #[arg(long = "label")]
         labels: Vec<String>,
     },
+    /// Exact mass properties of an STL solid (file frame; inertia about the centre of mass).
+    Mass {
+        /// The STL file (ASCII or binary).
+        shape: PathBuf,
+        /// Density (default 1: volume-weighted properties).
+        #[arg(long, default_value_t = 1.0)]
+        density: f64,
+        /// Multiply coordinates by this (e.g. 0.001 for a file in mm).
+        #[arg(long, default_value_t = 1.0)]
+        scale: f64,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Solid volume fraction (colour function) of an STL solid on a Cartesian grid, as VTK image data.
+    Lambda {
+        /// The STL file.
+        shape: PathBuf,
+        /// Grid cell size (after --scale).
+        #[arg(long)]
+        cell: f64,
+        /// Multiply coordinates by this.
+        #[arg(long, default_value_t = 1.0)]
+        scale: f64,
+        /// Move the body by x,y,z (after the rotation).
+        #[arg(long, value_parser = shape_cmd::parse_vec3, allow_hyphen_values = true)]
+        translate: Option<talus_core::Vec3>,
+        /// Rotate the body about its centre of mass: axis x,y,z and angle in degrees.
+        #[arg(long, value_parser = shape_cmd::parse_rotation, allow_hyphen_values = true)]
+        rotate: Option<talus_core::Quat>,
+        /// Output file (.vti).
+        #[arg(long)]
+        out: PathBuf,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 fn main() -> ExitCode {
@@ -91,6 +137,29 @@ fn main() -> ExitCode {
             plot,
             labels,
         } => repose::repose(&inputs, &axis, base_radius, json, plot.as_deref(), &labels),
+        Command::Mass {
+            shape,
+            density,
+            scale,
+            json,
+        } => shape_cmd::mass(&shape, density, scale, json),
+        Command::Lambda {
+            shape,
+            cell,
+            scale,
+            translate,
+            rotate,
+            out,
+            json,
+        } => shape_cmd::lambda(
+            &shape,
+            cell,
+            scale,
+            translate.unwrap_or(talus_core::Vec3::ZERO),
+            rotate.unwrap_or(talus_core::Quat::IDENTITY),
+            &out,
+            json,
+        ),
     };
     ExitCode::from(code)
 }

@@ -71,7 +71,7 @@ pub fn repose(
             } else {
                 String::new()
             };
-            println!(
+            outln!(
                 "{prefix}repose_angle_deg={} height={:.4} retained={} flank_angle_deg={}",
                 fmt_f(m.repose_angle_deg),
                 m.height,
@@ -99,7 +99,7 @@ pub fn repose(
         } else {
             serde_json::Value::Array(json_out)
         };
-        println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+        outln!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
     }
     if let Some(p) = plot {
         if let Err(e) = plot_profiles(

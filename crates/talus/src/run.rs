@@ -28,7 +28,7 @@ pub fn check(scene_path: &Path, sets: &[String]) -> u8 {
                 eprintln!("warning: {w}");
             }
             let dt = ls.scene.simulation.dt;
-            println!(
+            outln!(
                 "ok: {} particles, {} walls, {} steps of dt = {:e} s ({:.1} % of the Rayleigh time {:.3e} s), skin {:e} m",
                 b.sim.particles.len(),
                 b.sim.walls.len(),

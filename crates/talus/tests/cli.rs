@@ -495,7 +495,7 @@ fn bad_scenes_exit_2_with_a_message_naming_the_key_and_the_fix() {
             "kind = \"mesh\"\nfile = \"x.stl\"",
         ),
         &c,
-        &["shapes.ball.kind", "not supported"],
+        &["x.stl", "cannot read"],
     );
 }
 
@@ -558,4 +558,159 @@ fn unstable_run_exits_3_after_writing_what_it_had() {
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["status"], "unstable");
     assert!(out.join("final.csv").exists());
+}
+
+/// An ASCII STL of the box [0,a]×[0,b]×[0,c], outward triangles; `drop` leaves out triangles.
+fn box_stl(a: f64, b: f64, c: f64, drop: &[usize], flip: bool) -> String {
+    let v = |k: usize| [a * (k & 1) as f64, b * ((k >> 1) & 1) as f64, c * ((k >> 2) & 1) as f64];
+    let quads = [
+        [0, 2, 3, 1],
+        [4, 5, 7, 6],
+        [0, 1, 5, 4],
+        [2, 6, 7, 3],
+        [0, 4, 6, 2],
+        [1, 3, 7, 5],
+    ];
+    let mut out = String::from("solid box\n");
+    let mut n = 0;
+    for q in quads {
+        for t in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
+            let t = if flip { [t[0], t[2], t[1]] } else { t };
+            if !drop.contains(&n) {
+                out += "facet normal 0 0 0\nouter loop\n";
+                for k in t {
+                    let p = v(k);
+                    out += &format!("vertex {} {} {}\n", p[0], p[1], p[2]);
+                }
+                out += "endloop\nendfacet\n";
+            }
+            n += 1;
+        }
+    }
+    out + "endsolid box\n"
+}
+
+#[test]
+fn mass_prints_exact_properties_and_rejects_broken_meshes() {
+    let d = tmp("mass");
+    let (a, b, c) = (0.01, 0.02, 0.005);
+    std::fs::write(d.join("box.stl"), box_stl(a, b, c, &[], false)).unwrap();
+    let o = run(&[
+        "mass",
+        d.join("box.stl").to_str().unwrap(),
+        "--density",
+        "2000",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let m = 2000.0 * a * b * c;
+    let close = |x: &serde_json::Value, want: f64| (x.as_f64().unwrap() - want).abs() <= 1e-12 * want.abs().max(1e-30);
+    assert!(close(&v["volume"], a * b * c) && close(&v["mass"], m), "{v}");
+    for (k, want) in [a / 2.0, b / 2.0, c / 2.0].iter().enumerate() {
+        assert!(close(&v["center_of_mass"][k], *want), "{v}");
+    }
+    let ix = m * (b * b + c * c) / 12.0;
+    assert!(close(&v["inertia"][0][0], ix), "{v}");
+    assert!(v["inertia"][0][1].as_f64().unwrap().abs() < 1e-12 * ix);
+    // ascending principal moments: about z (m(a²+b²)/12) is not the smallest
+    let pm: Vec<f64> = (0..3).map(|k| v["principal_moments"][k].as_f64().unwrap()).collect();
+    assert!(pm[0] <= pm[1] && pm[1] <= pm[2]);
+    assert!((pm[2] - m * (a * a + b * b) / 12.0).abs() < 1e-12 * pm[2]);
+    // --scale: volume scales with s³
+    let o = run(&["mass", d.join("box.stl").to_str().unwrap(), "--scale", "1000", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(close(&v["volume"], a * b * c * 1e9), "{v}");
+    // an inverted mesh is fixed with a warning
+    std::fs::write(d.join("inv.stl"), box_stl(a, b, c, &[], true)).unwrap();
+    let o = run(&["mass", d.join("inv.stl").to_str().unwrap(), "--json"]);
+    assert!(o.status.success() && stderr(&o).contains("inverted"), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(close(&v["volume"], a * b * c));
+    // broken meshes: exit 2, file named, a fix given, no panic
+    std::fs::write(d.join("open.stl"), box_stl(a, b, c, &[3], false)).unwrap();
+    let mut nan = box_stl(a, b, c, &[], false);
+    nan = nan.replacen("vertex 0.01 0 0", "vertex NaN 0 0", 1);
+    std::fs::write(d.join("nan.stl"), nan).unwrap();
+    // a binary STL cut short
+    let mut bin = vec![0u8; 80];
+    bin.extend(12u32.to_le_bytes());
+    bin.extend(vec![0u8; 50 * 12 - 7]);
+    std::fs::write(d.join("trunc.stl"), bin).unwrap();
+    std::fs::write(d.join("junk.stl"), "hello world\n").unwrap();
+    for (f, needle) in [
+        ("open.stl", "not closed"),
+        ("nan.stl", "line"),
+        ("trunc.stl", "truncated"),
+        ("junk.stl", "junk.stl"),
+        ("missing.stl", "missing.stl"),
+    ] {
+        let o = run(&["mass", d.join(f).to_str().unwrap()]);
+        let msg = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{f}: {msg}");
+        assert!(
+            msg.contains(f) && msg.contains(needle) && msg.contains("fix") && !msg.contains("panicked"),
+            "{f}: {msg}"
+        );
+    }
+}
+
+#[test]
+fn mesh_particles_move_as_rigid_bodies_and_are_written_in_the_interface_frames() {
+    let d = tmp("meshrun");
+    std::fs::write(d.join("box.stl"), box_stl(0.01, 0.02, 0.005, &[], false)).unwrap();
+    // the file frame's centre of mass is (0.005, 0.01, 0.0025); spin about the file's z axis
+    std::fs::write(
+        d.join("p.csv"),
+        "id,x,y,z,vx,vy,vz,wx,wy,wz,qw,qx,qy,qz\n1,0,0,0,0.1,0,0,0,0,2,1,0,0,0\n",
+    )
+    .unwrap();
+    let scene = format!(
+        "{}\n[shapes.brick]\nkind = \"mesh\"\nfile = \"box.stl\"\n[particles.bricks]\nkind = \"file\"\nfile = \"p.csv\"\nshape = \"brick\"\nmaterial = \"glass\"\n",
+        BASE.replace("[particles.col]\nkind = \"file\"\nfile = \"p.csv\"\nshape = \"ball\"\nmaterial = \"glass\"\n", "")
+            .replace("gravity = [0.0, -9.81, 0.0]", "gravity = [0.0, 0.0, 0.0]")
+            .replace("end_time = 1e-5", "end_time = 0.5")
+            .replace("dt = 1e-6", "dt = 1e-4")
+    );
+    std::fs::write(d.join("scene.toml"), scene).unwrap();
+    let out = d.join("out");
+    let o = run(&[
+        "run",
+        d.join("scene.toml").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("not modelled"),
+        "the run must say that mesh contacts are missing: {}",
+        stderr(&o)
+    );
+    let fin = std::fs::read_to_string(out.join("final.csv")).unwrap();
+    let row: Vec<f64> = fin
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .skip(3)
+        .map(|x| x.parse().unwrap())
+        .collect();
+    // x, y, z, vx, vy, vz, wx, wy, wz, qw, qx, qy, qz, radius
+    assert!((row[0] - 0.05).abs() < 1e-12, "moved {}", row[0]);
+    // spin about the file z axis, a principal axis: a rotation by 2 rad/s × 0.5 s = 1 rad about z
+    assert!((row[8] - 2.0).abs() < 1e-9 && row[6].abs() < 1e-9, "omega {row:?}");
+    let (qw, qz) = (row[9], row[12]);
+    assert!(
+        (qw - 0.5f64.cos()).abs() < 1e-9 && (qz - 0.5f64.sin()).abs() < 1e-9,
+        "orientation {row:?}"
+    );
+    let r_eq = (3.0 * 1e-6 / (4.0 * std::f64::consts::PI)).cbrt();
+    assert!((row[13] - r_eq).abs() < 1e-12, "radius {}", row[13]);
+    // the surfaces are in the VTK series, one file per snapshot
+    let pvd = std::fs::read_to_string(out.join("vtk/particles.pvd")).unwrap();
+    assert!(
+        pvd.contains("bodies_000000.vtp") && out.join("vtk/bodies_000020.vtp").exists(),
+        "{pvd}"
+    );
 }

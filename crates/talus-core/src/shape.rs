@@ -1,0 +1,114 @@
+//! Particle shapes: spheres, and rigid solids bounded by a triangle mesh stored once in their
+//! body frame (origin at the centre of mass, axes along the principal axes of inertia).
+//!
+//! Frames (interface.md): a mesh's *file frame* is the STL as read and scaled. A particle's
+//! position is the world position of its centre of mass; its orientation `q_file` maps the file
+//! frame into the world, so that a file vertex v lands at `x + R(q_file)(v − c)`. Internally
+//! Talus stores `q_body = q_file · body_to_file`, which maps body-frame vectors into the world.
+
+use crate::mesh::mass::mass_properties;
+use crate::mesh::TriMesh;
+use crate::{Quat, Real, Vec3};
+use std::sync::Arc;
+
+/// A mesh shape, prepared once.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MeshShape {
+    /// Surface in the body frame.
+    pub body_mesh: TriMesh,
+    /// Volume [m³].
+    pub volume: Real,
+    /// Principal moments per unit density, ascending (body axes x, y, z) [m⁵].
+    pub unit_inertia: Vec3,
+    /// Centre of mass in the file frame.
+    pub file_centroid: Vec3,
+    /// Rotation from body-frame to file-frame vectors (the principal axes).
+    pub body_to_file: Quat,
+    /// Largest distance from the centre of mass to a vertex.
+    pub bounding_radius: Real,
+    /// C_l of the paper's eq. 7.
+    pub curvature_factor: Real,
+}
+
+impl MeshShape {
+    /// Prepares a shape from its (checked, scaled) file-frame mesh.
+    pub fn new(file_mesh: &TriMesh, curvature_factor: Real) -> Self {
+        let mp = mass_properties(file_mesh);
+        let body_to_file = Quat::from_mat3(&mp.principal_axes).normalize();
+        let to_body = body_to_file.inverse();
+        let c = mp.centroid;
+        let body_mesh = file_mesh.map(|v| to_body * (v - c));
+        let bounding_radius = body_mesh.bounding_radius(Vec3::ZERO);
+        MeshShape {
+            body_mesh,
+            volume: mp.volume,
+            unit_inertia: mp.principal_moments,
+            file_centroid: c,
+            body_to_file,
+            bounding_radius,
+            curvature_factor,
+        }
+    }
+
+    /// Radius of the sphere of equal volume.
+    pub fn equivalent_radius(&self) -> Real {
+        (3.0 * self.volume / (4.0 * std::f64::consts::PI)).cbrt()
+    }
+
+    /// Internal (body-frame) orientation from the file-frame orientation of the interface.
+    pub fn body_orientation(&self, q_file: Quat) -> Quat {
+        (q_file * self.body_to_file).normalize()
+    }
+
+    /// File-frame orientation of the interface from the internal one.
+    pub fn file_orientation(&self, q_body: Quat) -> Quat {
+        (q_body * self.body_to_file.inverse()).normalize()
+    }
+}
+
+/// A particle shape.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    /// A sphere of this radius.
+    Sphere {
+        /// Radius [m].
+        radius: Real,
+    },
+    /// A rigid solid bounded by a triangle mesh.
+    Mesh(Arc<MeshShape>),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::mass::tests::box_mesh;
+
+    #[test]
+    fn body_frame_is_principal_and_file_vertices_land_where_the_interface_says() {
+        let file = box_mesh(1.0, 3.0, 2.0)
+            .map(|v| Quat::from_axis_angle(Vec3::new(1.0, 2.0, 0.5).normalize(), 0.9) * v + Vec3::new(5.0, 1.0, -2.0));
+        let s = MeshShape::new(&file, 4.0);
+        // body frame: centroid at the origin, diagonal inertia with ascending moments
+        let mp = mass_properties(&s.body_mesh);
+        assert!(mp.centroid.length() < 1e-12);
+        let off = mp.inertia.to_cols_array();
+        assert!(off[1].abs() + off[2].abs() + off[5].abs() < 1e-12 * off[0].abs());
+        assert!(
+            (s.unit_inertia - Vec3::new(mp.inertia.x_axis.x, mp.inertia.y_axis.y, mp.inertia.z_axis.z)).length()
+                < 1e-12
+        );
+        assert!((s.volume - 6.0).abs() < 1e-12);
+        // a particle at x with file orientation q: file vertex v lands at x + R(q)(v − c)
+        let q_file = Quat::from_axis_angle(Vec3::new(-0.4, 0.1, 0.7).normalize(), 2.1);
+        let x = Vec3::new(0.3, 0.2, 0.1);
+        let q_body = s.body_orientation(q_file);
+        for (k, v) in file.vertices.iter().enumerate() {
+            let via_body = x + q_body * s.body_mesh.vertices[k];
+            let want = x + q_file * (*v - s.file_centroid);
+            assert!((via_body - want).length() < 1e-12);
+        }
+        let back = s.file_orientation(q_body);
+        assert!(back.dot(q_file).abs() > 1.0 - 1e-14);
+        assert!((s.equivalent_radius() - (6.0 * 3.0 / (4.0 * std::f64::consts::PI)).cbrt()).abs() < 1e-14);
+    }
+}

@@ -714,3 +714,42 @@ fn mesh_particles_move_as_rigid_bodies_and_are_written_in_the_interface_frames()
         "{pvd}"
     );
 }
+
+#[test]
+fn lambda_writes_image_data_that_sums_to_the_volume() {
+    let d = tmp("lambda");
+    std::fs::write(d.join("box.stl"), box_stl(0.01, 0.02, 0.005, &[], false)).unwrap();
+    let out = d.join("box.vti");
+    let o = run(&[
+        "lambda",
+        d.join("box.stl").to_str().unwrap(),
+        "--cell",
+        "0.0013",
+        "--rotate",
+        "1,2,3,40",
+        "--translate",
+        "-0.01,0,0.5",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["relative_difference"].as_f64().unwrap().abs() < 1e-12, "{v}");
+    assert!((v["mesh_volume"].as_f64().unwrap() - 1e-6).abs() < 1e-18);
+    let head = String::from_utf8_lossy(&std::fs::read(&out).unwrap()[..400]).into_owned();
+    assert!(head.contains("ImageData") && head.contains("lambda"), "{head}");
+    let stl = d.join("box.stl");
+    let stl = stl.to_str().unwrap();
+    for (args, needle) in [
+        (vec!["--cell", "0"], "--cell"),
+        (vec!["--cell", "0.001", "--rotate", "0,0,0,10"], "axis"),
+        (vec!["--cell", "0.001", "--translate", "1,2"], "x,y,z"),
+    ] {
+        let mut a = vec!["lambda", stl, "--out", "/tmp/x.vti"];
+        a.extend(args);
+        let o = run(&a);
+        assert_eq!(o.status.code(), Some(2), "{a:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(needle), "{a:?}: {}", stderr(&o));
+    }
+}

@@ -78,16 +78,24 @@ fn intermediate_axis_flips_with_the_analytic_period() {
         Vec3::new(0.05, 1.0, -0.02),
         Vec3::new(0.02, 1.0, 0.0),
     ] {
-        let dt = 2e-3;
-        let mut s = free_body(inertia, orient * w_body, orient, dt);
         let period = euler_period(inertia, w_body);
+        let dt = period / 50_000.0;
+        let mut s = free_body(inertia, orient * w_body, orient, dt);
         let steps = (4.2 * period / dt) as usize;
         // times at which the intermediate component of ω (body frame) changes sign
         let mut crossings = Vec::new();
         let body_w2 = |s: &Simulation| (s.particles.orient[0].inverse() * s.particles.omega[0]).y;
         let mut prev = body_w2(&s);
+        let energy = |s: &Simulation| {
+            let pi = s.particles.orient[0].inverse() * s.particles.angmom[0];
+            0.5 * (pi * pi / inertia).element_sum()
+        };
+        let (e0, l0) = (energy(&s), s.particles.angmom[0]);
+        let (mut de, mut dl) = (0.0f64, 0.0f64);
         for _ in 0..steps {
             s.step();
+            de = de.max((energy(&s) / e0 - 1.0).abs());
+            dl = dl.max((s.particles.angmom[0] - l0).length() / l0.length());
             let w2 = body_w2(&s);
             if w2.signum() != prev.signum() {
                 // linear interpolation inside the step
@@ -103,7 +111,12 @@ fn intermediate_axis_flips_with_the_analytic_period() {
             crossings.len() - 1,
             (2.0 * half / period - 1.0).abs()
         );
+        println!("  over {steps} steps: max |ΔE|/E = {de:.2e}, max |ΔL|/|L| = {dl:.2e}");
         assert!((2.0 * half / period - 1.0).abs() < 0.01);
+        assert!(
+            steps >= 100_000 && de < 1e-8 && dl < 1e-12,
+            "energy {de:e}, angular momentum {dl:e}"
+        );
         // the centre moves uniformly
         assert!((s.particles.pos[0].x - 0.1 * s.time()).abs() < 1e-9);
     }

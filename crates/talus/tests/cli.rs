@@ -753,3 +753,79 @@ fn lambda_writes_image_data_that_sums_to_the_volume() {
         assert!(stderr(&o).contains(needle), "{a:?}: {}", stderr(&o));
     }
 }
+
+#[test]
+fn mesh_and_sphere_packs_mix_in_one_scene_with_seeded_random_orientations() {
+    let d = tmp("mixed");
+    let ico = root().join("shapes/icosahedron.stl");
+    let scene = format!(
+        r#"
+[simulation]
+dt = 1e-5
+end_time = 0.01
+gravity = [0.0, -9.81, 0.0]
+[materials.m]
+density = 2500.0
+youngs_modulus = 1e7
+poisson_ratio = 0.3
+[interactions.default]
+restitution = 0.5
+friction = 0.3
+[shapes.ico]
+kind = "mesh"
+file = "{}"
+[shapes.ball]
+kind = "sphere"
+diameter = 0.002
+[particles.a]
+kind = "pack"
+region = {{ box = {{ min = [0.0, 0.0, 0.0], max = [0.02, 0.02, 0.02] }} }}
+count = 50
+shape = "ico"
+material = "m"
+seed = 3
+random_orientation = true
+[particles.b]
+kind = "pack"
+region = {{ box = {{ min = [0.0, 0.0, 0.0], max = [0.02, 0.02, 0.02] }} }}
+count = 50
+shape = "ball"
+material = "m"
+"#,
+        ico.display()
+    );
+    std::fs::write(d.join("scene.toml"), scene).unwrap();
+    let mut finals = Vec::new();
+    for k in 0..2 {
+        let out = d.join(format!("out{k}"));
+        let o = run(&[
+            "run",
+            d.join("scene.toml").to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        finals.push(std::fs::read_to_string(out.join("final.csv")).unwrap());
+    }
+    assert_eq!(finals[0], finals[1]);
+    let (mut ico_rows, mut ball_rows, mut distinct) = (0, 0, std::collections::HashSet::new());
+    for l in finals[0].lines().skip(1) {
+        let f: Vec<&str> = l.split(',').collect();
+        let q: Vec<f64> = f[12..16].iter().map(|x| x.parse().unwrap()).collect();
+        let norm = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+        assert!((norm - 1.0).abs() < 1e-12, "{l}");
+        if f[1] == "ico" {
+            ico_rows += 1;
+            distinct.insert(f[12].to_string());
+            let r: f64 = f[16].parse().unwrap();
+            let r_eq = (3.0 * 2.536618e-9 / (4.0 * std::f64::consts::PI)).cbrt();
+            assert!((r / r_eq - 1.0).abs() < 1e-6, "{l}");
+        } else {
+            ball_rows += 1;
+            assert_eq!(&f[12..16], ["1.0", "0.0", "0.0", "0.0"], "{l}");
+        }
+    }
+    assert_eq!((ico_rows, ball_rows), (50, 50));
+    assert!(distinct.len() > 45, "orientations are not random: {}", distinct.len());
+}

@@ -6,6 +6,7 @@
 //! frame into the world, so that a file vertex v lands at `x + R(q_file)(v − c)`. Internally
 //! Talus stores `q_body = q_file · body_to_file`, which maps body-frame vectors into the world.
 
+use crate::geometry::convex::ConvexPolyhedron;
 use crate::mesh::mass::mass_properties;
 use crate::mesh::TriMesh;
 use crate::{Quat, Real, Vec3};
@@ -28,6 +29,9 @@ pub struct MeshShape {
     pub bounding_radius: Real,
     /// C_l of the paper's eq. 7.
     pub curvature_factor: Real,
+    /// The surface as a convex polyhedron (coplanar triangles merged), for the exact contact
+    /// geometry; `None` when the shape is not convex.
+    pub convex: Option<ConvexPolyhedron>,
 }
 
 impl MeshShape {
@@ -39,7 +43,9 @@ impl MeshShape {
         let c = mp.centroid;
         let body_mesh = file_mesh.map(|v| to_body * (v - c));
         let bounding_radius = body_mesh.bounding_radius(Vec3::ZERO);
+        let convex = ConvexPolyhedron::from_mesh(&body_mesh).ok();
         MeshShape {
+            convex,
             body_mesh,
             volume: mp.volume,
             unit_inertia: mp.principal_moments,

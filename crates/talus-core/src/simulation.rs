@@ -10,8 +10,10 @@
 //!    depend on the number of threads, bit for bit;
 //! 4. second half kick.
 
+use crate::contact::volumetric::{self, BodyState};
 use crate::contact::{hertz_mindlin, ContactOptions, PairForce};
-use crate::geometry::{sphere_plane, sphere_sphere};
+use crate::geometry::convex::ConvexPolyhedron;
+use crate::geometry::{mesh_mesh, mesh_plane, sphere_plane, sphere_sphere};
 use crate::integrate;
 use crate::material::{Material, PairTable};
 use crate::math::Aabb;
@@ -252,6 +254,7 @@ impl Simulation {
         let opt = self.config.contact;
         let p = &self.particles;
         let table = &self.pair_params;
+        let shapes = &self.shapes;
         let pl = &mut self.pairs;
         self.pair_buf.resize(pl.pairs.len(), PairForce::default());
         // pairs: (contacts, max overlap, worst overlap ratio, its pair index)
@@ -271,6 +274,21 @@ impl Simulation {
                 if rsq >= rsum * rsum {
                     *out = PairForce::default();
                     return (0usize, 0.0, 0.0, k);
+                }
+                if p.rigid[i] {
+                    // both are mesh bodies (the lists hold no mixed pairs)
+                    return match mesh_pair(p, shapes, table, &opt, i, j, hist, dt, update) {
+                        Some((f, delta)) => {
+                            *touched = true;
+                            *out = f;
+                            (1, delta, delta / p.radius[i].min(p.radius[j]), k)
+                        }
+                        None => {
+                            *hist = Default::default(); // mesh contact history ends with the contact
+                            *out = PairForce::default();
+                            (0, 0.0, 0.0, k)
+                        }
+                    };
                 }
                 *touched = true;
                 let bi = sphere_sphere::SphereBody {
@@ -304,6 +322,7 @@ impl Simulation {
             );
         // walls
         let walls = &self.walls;
+        let shapes = &self.shapes;
         let wl = &mut self.wall_list;
         self.wall_buf.resize(wl.entries.len(), (Vec3::ZERO, Vec3::ZERO));
         let (nw, maxdw) = wl
@@ -321,6 +340,21 @@ impl Simulation {
                     normal,
                     material,
                 } = wall;
+                if p.rigid[i] {
+                    return match mesh_wall(p, shapes, table, &opt, i, *point, *normal, *material, hist, dt, update) {
+                        Some((f, t, delta)) => {
+                            *active = true;
+                            *out = (f, t);
+                            (1usize, delta)
+                        }
+                        None => {
+                            *active = false;
+                            *hist = Default::default();
+                            *out = (Vec3::ZERO, Vec3::ZERO);
+                            (0, 0.0)
+                        }
+                    };
+                }
                 match sphere_plane::kinematics(
                     p.pos[i],
                     p.radius[i],
@@ -422,4 +456,102 @@ impl Simulation {
         out.sort_by_key(|a| (a.0, a.1));
         out
     }
+}
+
+/// The convex body-frame polyhedron of particle `i`'s mesh shape.
+#[inline]
+fn convex_of<'a>(shapes: &'a [Shape], p: &Particles, i: usize) -> Option<&'a ConvexPolyhedron> {
+    match shapes.get(p.shape[i] as usize) {
+        Some(Shape::Mesh(m)) => m.convex.as_ref(),
+        _ => None,
+    }
+}
+
+#[inline]
+fn curvature_of(shapes: &[Shape], p: &Particles, i: usize) -> Real {
+    match shapes.get(p.shape[i] as usize) {
+        Some(Shape::Mesh(m)) => m.curvature_factor,
+        _ => 0.55,
+    }
+}
+
+fn body(p: &Particles, i: usize) -> BodyState {
+    BodyState {
+        x: p.pos[i],
+        v: p.vel[i],
+        w: p.omega[i],
+        m: p.mass[i],
+    }
+}
+
+/// Volumetric contact of two mesh bodies; `None` when they do not overlap.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn mesh_pair(
+    p: &Particles,
+    shapes: &[Shape],
+    table: &PairTable,
+    opt: &ContactOptions,
+    i: usize,
+    j: usize,
+    hist: &mut crate::contact::History,
+    dt: Real,
+    update: bool,
+) -> Option<(PairForce, Real)> {
+    let (a, b) = (convex_of(shapes, p, i)?, convex_of(shapes, p, j)?);
+    let g = mesh_mesh::contact(a, p.pos[i], p.orient[i], b, p.pos[j], p.orient[j])?;
+    let par = table.get(p.material[i] as usize, p.material[j] as usize);
+    let c_l = 0.5 * (curvature_of(shapes, p, i) + curvature_of(shapes, p, j));
+    Some(volumetric::force(
+        par,
+        opt,
+        &g,
+        &body(p, i),
+        &body(p, j),
+        c_l,
+        false,
+        hist,
+        dt,
+        update,
+    ))
+}
+
+/// Volumetric contact of a mesh body with a plane wall: (force, torque, δ°).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn mesh_wall(
+    p: &Particles,
+    shapes: &[Shape],
+    table: &PairTable,
+    opt: &ContactOptions,
+    i: usize,
+    point: Vec3,
+    normal: Vec3,
+    material: u32,
+    hist: &mut crate::contact::History,
+    dt: Real,
+    update: bool,
+) -> Option<(Vec3, Vec3, Real)> {
+    let a = convex_of(shapes, p, i)?;
+    let g = mesh_plane::contact(a, p.pos[i], p.orient[i], point, normal)?;
+    let par = table.get(p.material[i] as usize, material as usize);
+    let wall = BodyState {
+        x: g.centre,
+        v: Vec3::ZERO,
+        w: Vec3::ZERO,
+        m: Real::INFINITY,
+    };
+    let (f, delta) = volumetric::force(
+        par,
+        opt,
+        &g,
+        &body(p, i),
+        &wall,
+        curvature_of(shapes, p, i),
+        true,
+        hist,
+        dt,
+        update,
+    );
+    Some((f.force, f.torque_i, delta))
 }

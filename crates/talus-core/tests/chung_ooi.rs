@@ -20,7 +20,7 @@
 
 use std::f64::consts::PI;
 use std::time::Instant;
-use talus_core::contact::ContactOptions;
+use talus_core::contact::{ContactOptions, MeshModel};
 use talus_core::material::{Interaction, Material, PairTable};
 use talus_core::particles::{ParticleInit, Particles};
 use talus_core::wall::Wall;
@@ -56,12 +56,14 @@ fn interaction(restitution: f64, friction: f64) -> Interaction {
 const LIGGGHTS: ContactOptions = ContactOptions {
     limit_force: false,
     tangential_damping: true,
+    mesh_model: MeshModel::Volumetric,
 };
 
 /// The options under which the tangential impulse obeys |J_t| ≤ μ J_n (see test 6).
 const COULOMB: ContactOptions = ContactOptions {
     limit_force: true,
     tangential_damping: false,
+    mesh_model: MeshModel::Volumetric,
 };
 
 fn sphere_mass(r: f64, rho: f64) -> f64 {
@@ -1109,6 +1111,7 @@ fn test6_spinning_sphere_on_plane() {
                 let opt = ContactOptions {
                     limit_force,
                     tangential_damping,
+                    mesh_model: MeshModel::Volumetric,
                 };
                 let c = test6_case(s, x, opt);
                 test6_measure(&c, &c.run()).0

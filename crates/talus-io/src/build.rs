@@ -9,7 +9,7 @@ use crate::scene::{GroupSec, LoadedScene, RegionSec, ShapeSec, WallSec};
 use std::collections::{BTreeMap, HashSet};
 use std::path::Path;
 use std::sync::Arc;
-use talus_core::contact::ContactOptions;
+use talus_core::contact::{ContactOptions, MeshModel};
 use talus_core::material::{Interaction, Material, PairTable};
 use talus_core::math::Aabb;
 use talus_core::pack::{self, Region};
@@ -646,12 +646,34 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
             None => particles.push(&p.init),
         }
     }
-    if parts.iter().any(|p| p.rigid.is_some()) {
-        warnings.push(
-            "mesh particles move as free rigid bodies (gravity, spin); their contacts with other particles and \
-             walls are not modelled by this version of Talus yet"
-                .into(),
-        );
+    // the mesh contact model needs convex shapes, and sphere–mesh contacts are not modelled
+    let mut used_shapes: Vec<u32> = parts.iter().map(|p| p.init.shape).collect();
+    used_shapes.sort_unstable();
+    used_shapes.dedup();
+    let has_spheres = parts.iter().any(|p| p.rigid.is_none());
+    let has_meshes = parts.iter().any(|p| p.rigid.is_some());
+    for &si in &used_shapes {
+        if let Shape::Mesh(m) = &shapes[si as usize] {
+            if m.convex.is_none() {
+                errs.push(InputError::new(
+                    f,
+                    format!("shapes.{}", shape_names[si as usize]),
+                    format!(
+                        "shape '{}' is not convex: the volumetric contact model supports convex shapes only",
+                        shape_names[si as usize]
+                    ),
+                    "use a convex mesh (e.g. its convex hull); contacts of non-convex particles are planned",
+                ));
+            }
+        }
+    }
+    if has_spheres && has_meshes {
+        errs.push(InputError::new(
+            f,
+            "particles",
+            "the scene mixes sphere and mesh particles: sphere–mesh contacts are not modelled",
+            "model the spheres as mesh particles too (e.g. shapes/polyhedron.stl, a 320-face sphere, with curvature_factor = 0.55), or split the scene",
+        ));
     }
     for p in &parts {
         if let Some(d) = &domain {
@@ -697,6 +719,11 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
             contact: ContactOptions {
                 limit_force: s.contact.limit_force,
                 tangential_damping: s.contact.tangential_damping,
+                mesh_model: if s.contact.mesh_model == "volumetric_hertz" {
+                    MeshModel::VolumetricHertz
+                } else {
+                    MeshModel::Volumetric
+                },
             },
             sort_every: s.neighbor.sort_every,
         },
@@ -747,6 +774,39 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
             sim.dt,
             100.0 * sim.dt / t_r,
             t_r
+        ));
+    }
+    // mesh particles: the stiffest contact the volumetric model can produce, k = Y* A_c / l_c with
+    // A_c at most the bounding disc and l_c at least C_l l_min / 2 (l_min: the centre's distance to
+    // the nearest face); a linear contact of that stiffness lasts T = π sqrt(M*/k).
+    let mut t_mesh = f64::INFINITY;
+    let mut seen_sm = HashSet::new();
+    for p in &parts {
+        let Some((mass, _)) = p.rigid else { continue };
+        if !seen_sm.insert((p.init.shape, p.init.material)) {
+            continue;
+        }
+        let Shape::Mesh(m) = &sim_obj.shapes[p.init.shape as usize] else {
+            continue;
+        };
+        let Some(cv) = &m.convex else { continue };
+        let l_min = cv.faces.iter().map(|fc| fc.offset.abs()).fold(f64::INFINITY, f64::min);
+        let a_max = std::f64::consts::PI * m.bounding_radius * m.bounding_radius;
+        let mi = p.init.material as usize;
+        let k_pair = sim_obj.pair_params.get(mi, mi).yeff * a_max / (m.curvature_factor * l_min / 2.0);
+        t_mesh = t_mesh.min(std::f64::consts::PI * (0.5 * mass / k_pair).sqrt());
+        for w in &sim_obj.walls {
+            let k_wall = sim_obj.pair_params.get(mi, w.material() as usize).yeff * a_max / (m.curvature_factor * l_min);
+            t_mesh = t_mesh.min(std::f64::consts::PI * (mass / k_wall).sqrt());
+        }
+    }
+    if sim.dt > t_mesh / 20.0 {
+        warnings.push(format!(
+            "dt = {:e} s is above 1/20 of the shortest mesh contact the model can produce ({:.3e} s, the stiffest \
+             contact: full bounding-disc area at the shortest lever); use dt <= {:.2e} s for well-resolved contacts",
+            sim.dt,
+            t_mesh,
+            t_mesh / 20.0
         ));
     }
     if parts.is_empty() {

@@ -92,6 +92,26 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Overlap region of B posed against A (both convex, in their file frames), as the contact model sees it.
+    Overlap {
+        /// A: an STL file, or plane:nx,ny,nz,d (the half-space n·x < d is solid).
+        #[arg(value_parser = shape_cmd::parse_overlap_a)]
+        a: shape_cmd::OverlapA,
+        /// B: an STL file.
+        b: PathBuf,
+        /// Multiply both meshes' coordinates by this.
+        #[arg(long, default_value_t = 1.0)]
+        scale: f64,
+        /// Move B by x,y,z (after the rotation).
+        #[arg(long, value_parser = shape_cmd::parse_vec3, allow_hyphen_values = true)]
+        translate: Option<talus_core::Vec3>,
+        /// Rotate B about its centre of mass: axis x,y,z and angle in degrees.
+        #[arg(long, value_parser = shape_cmd::parse_rotation, allow_hyphen_values = true)]
+        rotate: Option<talus_core::Quat>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Solid volume fraction (colour function) of an STL solid on a Cartesian grid, as VTK image data.
     Lambda {
         /// The STL file.
@@ -137,6 +157,21 @@ fn main() -> ExitCode {
             plot,
             labels,
         } => repose::repose(&inputs, &axis, base_radius, json, plot.as_deref(), &labels),
+        Command::Overlap {
+            a,
+            b,
+            scale,
+            translate,
+            rotate,
+            json,
+        } => shape_cmd::overlap(
+            &a,
+            &b,
+            scale,
+            translate.unwrap_or(talus_core::Vec3::ZERO),
+            rotate.unwrap_or(talus_core::Quat::IDENTITY),
+            json,
+        ),
         Command::Mass {
             shape,
             density,

@@ -1,6 +1,7 @@
 //! `talus mass` and `talus lambda`: what Talus computes from an STL shape on its own.
 
 use std::path::Path;
+use talus_core::geometry::convex::{overlap_convex, overlap_halfspace, ConvexPolyhedron};
 use talus_core::mesh::lambda::{volume_fractions, Grid};
 use talus_core::mesh::mass::mass_properties;
 use talus_core::mesh::TriMesh;
@@ -174,6 +175,103 @@ pub fn lambda(path: &Path, cell: f64, scale: f64, translate: Vec3, rotate: Quat,
             rel,
             out.display()
         );
+    }
+    0
+}
+
+/// The first argument of `talus overlap`: a mesh file or a solid half-space.
+#[derive(Clone, Debug)]
+pub enum OverlapA {
+    /// An STL file.
+    Mesh(std::path::PathBuf),
+    /// The half-space n·x < d.
+    Plane(Vec3, f64),
+}
+
+/// Parses `plane:nx,ny,nz,d` or a path.
+pub fn parse_overlap_a(s: &str) -> Result<OverlapA, String> {
+    match s.strip_prefix("plane:") {
+        None => Ok(OverlapA::Mesh(s.into())),
+        Some(rest) => {
+            let v: Vec<f64> = rest
+                .split(',')
+                .map(|x| x.trim().parse::<f64>())
+                .collect::<Result<_, _>>()
+                .map_err(|_| format!("'{s}' is not plane:nx,ny,nz,d"))?;
+            if v.len() != 4 || v.iter().any(|x| !x.is_finite()) {
+                return Err(format!("'{s}' is not plane:nx,ny,nz,d with four finite numbers"));
+            }
+            let n = Vec3::new(v[0], v[1], v[2]);
+            let len = n.length();
+            if len == 0.0 {
+                return Err(format!("'{s}': the plane normal is zero"));
+            }
+            Ok(OverlapA::Plane(n / len, v[3] / len))
+        }
+    }
+}
+
+fn convex(path: &Path, mesh: &TriMesh) -> Result<ConvexPolyhedron, u8> {
+    ConvexPolyhedron::from_mesh(mesh).map_err(|why| {
+        eprintln!(
+            "error: {}: {why}\n  fix: talus overlap and the contact model need convex shapes",
+            path.display()
+        );
+        2
+    })
+}
+
+pub fn overlap(a: &OverlapA, b_path: &Path, scale: f64, translate: Vec3, rotate: Quat, json: bool) -> u8 {
+    let b_mesh = match load(b_path, scale) {
+        Ok(m) => m,
+        Err(c) => return c,
+    };
+    let b = match convex(b_path, &b_mesh) {
+        Ok(c) => c,
+        Err(c) => return c,
+    };
+    // B is rotated about its centre of mass, then translated: y ↦ q y + t
+    let c = mass_properties(&b_mesh).centroid;
+    let t = c + translate - rotate * c;
+    // (volume, centroid, normal from A toward B, area), all in the common (A's file) frame
+    let region = match a {
+        OverlapA::Plane(n, d) => {
+            let inv = rotate.inverse();
+            overlap_halfspace(&b, inv * *n, *d - n.dot(t)).map(|o| {
+                let s = rotate * o.area_vector;
+                (o.volume, rotate * o.centroid + t, s.normalize(), s.length())
+            })
+        }
+        OverlapA::Mesh(path) => {
+            let a_mesh = match load(path, scale) {
+                Ok(m) => m,
+                Err(c) => return c,
+            };
+            let a = match convex(path, &a_mesh) {
+                Ok(c) => c,
+                Err(c) => return c,
+            };
+            // S points from B into A (the force on A): the force on B is −S
+            overlap_convex(&a, &b, rotate, t)
+                .map(|o| (o.volume, o.centroid, -o.area_vector.normalize(), o.area_vector.length()))
+        }
+    };
+    let regions: Vec<_> = region.into_iter().filter(|r| r.0 > 0.0 && r.3 > 0.0).collect();
+    if json {
+        let list: Vec<_> = regions
+            .iter()
+            .map(|(v, c, n, a)| serde_json::json!({"volume": v, "centroid": c.to_array(), "normal": n.to_array(), "area": a}))
+            .collect();
+        outln!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::json!({ "regions": list })).unwrap_or_default()
+        );
+    } else if regions.is_empty() {
+        outln!("no overlap");
+    } else {
+        for (v, c, n, a) in &regions {
+            outln!("volume={v:?} centroid={} normal={} area={a:?}", fmt3(*c), fmt3(*n));
+        }
     }
     0
 }

@@ -682,11 +682,8 @@ fn mesh_particles_move_as_rigid_bodies_and_are_written_in_the_interface_frames()
         "--quiet",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(
-        stderr(&o).contains("not modelled"),
-        "the run must say that mesh contacts are missing: {}",
-        stderr(&o)
-    );
+    // time-step guidance from the stiffest contact the volumetric model can produce
+    assert!(stderr(&o).contains("shortest mesh contact"), "{}", stderr(&o));
     let fin = std::fs::read_to_string(out.join("final.csv")).unwrap();
     let row: Vec<f64> = fin
         .lines()
@@ -755,7 +752,7 @@ fn lambda_writes_image_data_that_sums_to_the_volume() {
 }
 
 #[test]
-fn mesh_and_sphere_packs_mix_in_one_scene_with_seeded_random_orientations() {
+fn mesh_packs_have_seeded_random_orientations_and_sphere_mesh_mixes_are_refused() {
     let d = tmp("mixed");
     let ico = root().join("shapes/icosahedron.stl");
     let scene = format!(
@@ -785,12 +782,6 @@ shape = "ico"
 material = "m"
 seed = 3
 random_orientation = true
-[particles.b]
-kind = "pack"
-region = {{ box = {{ min = [0.0, 0.0, 0.0], max = [0.02, 0.02, 0.02] }} }}
-count = 50
-shape = "ball"
-material = "m"
 "#,
         ico.display()
     );
@@ -826,6 +817,17 @@ material = "m"
             assert_eq!(&f[12..16], ["1.0", "0.0", "0.0", "0.0"], "{l}");
         }
     }
-    assert_eq!((ico_rows, ball_rows), (50, 50));
+    assert_eq!((ico_rows, ball_rows), (50, 0));
     assert!(distinct.len() > 45, "orientations are not random: {}", distinct.len());
+    // spheres and meshes in one scene: sphere–mesh contacts are not modelled, so it is refused
+    let mixed = std::fs::read_to_string(d.join("scene.toml")).unwrap()
+        + "[particles.b]\nkind = \"pack\"\nregion = { box = { min = [0.0, 0.0, 0.0], max = [0.02, 0.02, 0.02] } }\ncount = 50\nshape = \"ball\"\nmaterial = \"m\"\n";
+    std::fs::write(d.join("mixed.toml"), mixed).unwrap();
+    let o = run(&["check", d.join("mixed.toml").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("sphere–mesh") && stderr(&o).contains("fix:"),
+        "{}",
+        stderr(&o)
+    );
 }

@@ -3,6 +3,7 @@
 
 pub mod hertz_mindlin;
 pub mod rolling;
+pub mod volumetric;
 
 use crate::Vec3;
 
@@ -13,6 +14,18 @@ pub struct ContactOptions {
     pub limit_force: bool,
     /// Viscous tangential damping in stick (LIGGGHTS `tangential_damping`, default on).
     pub tangential_damping: bool,
+    /// Contact law for mesh particles.
+    pub mesh_model: MeshModel,
+}
+
+/// Contact law between mesh particles (and mesh particles and walls).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum MeshModel {
+    /// The paper's eq. 7: k_n = Y* A_c / l_c, F_n = k_n V°/A_c + damping.
+    #[default]
+    Volumetric,
+    /// The same geometry mapped to Hertz (exact for spheres).
+    VolumetricHertz,
 }
 
 impl Default for ContactOptions {
@@ -20,6 +33,7 @@ impl Default for ContactOptions {
         ContactOptions {
             limit_force: false,
             tangential_damping: true,
+            mesh_model: MeshModel::Volumetric,
         }
     }
 }

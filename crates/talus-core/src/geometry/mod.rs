@@ -1,5 +1,8 @@
 //! Contact geometry and kinematics: one file per shape pair, pure functions, no state.
 
+pub mod convex;
+pub mod mesh_mesh;
+pub mod mesh_plane;
 pub mod sphere_plane;
 pub mod sphere_sphere;
 

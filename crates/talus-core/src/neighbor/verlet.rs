@@ -87,12 +87,11 @@ impl PairList {
                 let xi = p.pos[i];
                 let ri = p.radius[i];
                 let fi = p.fixed[i];
-                if p.rigid[i] {
-                    return out; // mesh-particle contacts are not modelled yet
-                }
+                let gi = p.rigid[i];
                 grid.for_each_near(grid.cell_of[i], |j| {
                     let ju = j as usize;
-                    if ju <= i || (fi && p.fixed[ju]) || p.rigid[ju] {
+                    // sphere–mesh pairs are not modelled (rejected when the scene is built)
+                    if ju <= i || (fi && p.fixed[ju]) || p.rigid[ju] != gi {
                         return;
                     }
                     let cut = ri + p.radius[ju] + skin;
@@ -164,10 +163,6 @@ impl WallList {
         self.start.clear();
         self.start.push(0);
         for i in 0..p.len() {
-            if p.rigid[i] {
-                self.start.push(self.entries.len() as u32);
-                continue; // mesh-particle contacts are not modelled yet
-            }
             for (w, wall) in walls.iter().enumerate() {
                 if wall.signed_distance(p.pos[i]) <= p.radius[i] + skin {
                     let h = saved.walls.get(&(p.id[i], w as u32)).copied();

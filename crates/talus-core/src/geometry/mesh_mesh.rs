@@ -1,0 +1,25 @@
+//! Mesh particle against mesh particle: exact overlap of two convex polyhedra, computed in the
+//! first body's frame (no per-step rebuild of either body's data), returned in world frame.
+
+use super::convex::{overlap_convex, ConvexPolyhedron};
+use crate::contact::volumetric::VolumeContact;
+use crate::{Quat, Vec3};
+
+/// Overlap of body i (polyhedron `a`, centre of mass `xi`, orientation `qi`) with body j.
+#[inline]
+pub fn contact(
+    a: &ConvexPolyhedron,
+    xi: Vec3,
+    qi: Quat,
+    b: &ConvexPolyhedron,
+    xj: Vec3,
+    qj: Quat,
+) -> Option<VolumeContact> {
+    let inv = qi.inverse();
+    let ov = overlap_convex(a, b, inv * qj, inv * (xj - xi))?;
+    Some(VolumeContact {
+        volume: ov.volume,
+        centre: xi + qi * ov.centroid,
+        area_vector: qi * ov.area_vector,
+    })
+}

@@ -152,7 +152,7 @@ impl Output {
         writeln!(
             self.stats,
             "{:?},{},{},{},{},{:?},{:?}",
-            sim.time(),
+            tidy(sim.time()),
             sim.step,
             sim.particles.len(),
             sim.removed,
@@ -205,14 +205,14 @@ impl Output {
                     },
                 ],
             )?;
-            series.push(sim.time(), name, 0)?;
+            series.push(tidy(sim.time()), name, 0)?;
             if let Some(w) = &self.walls_file {
-                series.push(sim.time(), w.clone(), 1)?;
+                series.push(tidy(sim.time()), w.clone(), 1)?;
             }
             if sim.particles.rigid.iter().any(|&r| r) {
                 let name = format!("bodies_{:06}.vtp", self.snapshots);
                 write_bodies(&series.dir().join(&name), sim, &order)?;
-                series.push(sim.time(), name, 2)?;
+                series.push(tidy(sim.time()), name, 2)?;
             }
         }
         self.snapshots += 1;
@@ -239,7 +239,7 @@ impl Output {
                 writeln!(
                     w,
                     "{:?},{},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}",
-                    sim.time(),
+                    tidy(sim.time()),
                     id,
                     x.x,
                     x.y,
@@ -305,7 +305,7 @@ impl Output {
             "status": info.status,
             "message": info.message,
             "steps": steps,
-            "time": sim.time(),
+            "time": tidy(sim.time()),
             "particles": sim.particles.len(),
             "removed": sim.removed,
             "wall_seconds": info.wall_seconds,
@@ -369,4 +369,10 @@ fn write_bodies(path: &Path, sim: &Simulation, order: &[usize]) -> io::Result<()
         Polygons::Triangles(&tris),
         &[DataArray::U64 { name: "id", data: &ids }],
     )
+}
+
+/// A time rounded to 15 significant digits, so that step × dt prints as 0.1, not
+/// 0.09999999999999999 (the difference is below the last digit that dt itself carries).
+fn tidy(t: f64) -> f64 {
+    format!("{t:.14e}").parse().unwrap_or(t)
 }

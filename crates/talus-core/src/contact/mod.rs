@@ -41,7 +41,8 @@ impl Default for ContactOptions {
 /// Per-contact history carried between steps (LIGGGHTS: 3 doubles of shear, 3 of rolling torque).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct History {
-    /// Tangential spring displacement s [m] (§6.3).
+    /// Sphere contacts: the tangential spring displacement s [m] (§6.3). Mesh contacts
+    /// (volumetric law): the stored tangential force [N].
     pub shear: Vec3,
     /// EPSD2 rolling spring torque M [N m] (§6.4).
     pub roll: Vec3,

@@ -99,15 +99,8 @@ enum Command {
         a: shape_cmd::OverlapA,
         /// B: an STL file.
         b: PathBuf,
-        /// Multiply both meshes' coordinates by this.
-        #[arg(long, default_value_t = 1.0)]
-        scale: f64,
-        /// Move B by x,y,z (after the rotation).
-        #[arg(long, value_parser = shape_cmd::parse_vec3, allow_hyphen_values = true)]
-        translate: Option<talus_core::Vec3>,
-        /// Rotate B about its centre of mass: axis x,y,z and angle in degrees.
-        #[arg(long, value_parser = shape_cmd::parse_rotation, allow_hyphen_values = true)]
-        rotate: Option<talus_core::Quat>,
+        #[command(flatten)]
+        pose: Pose,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -119,15 +112,8 @@ enum Command {
         /// Grid cell size (after --scale).
         #[arg(long)]
         cell: f64,
-        /// Multiply coordinates by this.
-        #[arg(long, default_value_t = 1.0)]
-        scale: f64,
-        /// Move the body by x,y,z (after the rotation).
-        #[arg(long, value_parser = shape_cmd::parse_vec3, allow_hyphen_values = true)]
-        translate: Option<talus_core::Vec3>,
-        /// Rotate the body about its centre of mass: axis x,y,z and angle in degrees.
-        #[arg(long, value_parser = shape_cmd::parse_rotation, allow_hyphen_values = true)]
-        rotate: Option<talus_core::Quat>,
+        #[command(flatten)]
+        pose: Pose,
         /// Output file (.vti).
         #[arg(long)]
         out: PathBuf,
@@ -135,6 +121,30 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+}
+
+/// Scale and pose of a mesh: rotated about its centre of mass, then translated.
+#[derive(clap::Args, Debug)]
+struct Pose {
+    /// Multiply the meshes' coordinates by this (e.g. 0.001 for files in mm).
+    #[arg(long, default_value_t = 1.0)]
+    scale: f64,
+    /// Move the (second) body by x,y,z after the rotation.
+    #[arg(long, value_parser = shape_cmd::parse_vec3, allow_hyphen_values = true)]
+    translate: Option<talus_core::Vec3>,
+    /// Rotate the (second) body about its centre of mass: axis x,y,z and angle in degrees.
+    #[arg(long, value_parser = shape_cmd::parse_rotation, allow_hyphen_values = true)]
+    rotate: Option<talus_core::Quat>,
+}
+
+impl Pose {
+    fn parts(&self) -> (f64, talus_core::Vec3, talus_core::Quat) {
+        (
+            self.scale,
+            self.translate.unwrap_or(talus_core::Vec3::ZERO),
+            self.rotate.unwrap_or(talus_core::Quat::IDENTITY),
+        )
+    }
 }
 
 fn main() -> ExitCode {
@@ -157,21 +167,10 @@ fn main() -> ExitCode {
             plot,
             labels,
         } => repose::repose(&inputs, &axis, base_radius, json, plot.as_deref(), &labels),
-        Command::Overlap {
-            a,
-            b,
-            scale,
-            translate,
-            rotate,
-            json,
-        } => shape_cmd::overlap(
-            &a,
-            &b,
-            scale,
-            translate.unwrap_or(talus_core::Vec3::ZERO),
-            rotate.unwrap_or(talus_core::Quat::IDENTITY),
-            json,
-        ),
+        Command::Overlap { a, b, pose, json } => {
+            let (scale, translate, rotate) = pose.parts();
+            shape_cmd::overlap(&a, &b, scale, translate, rotate, json)
+        }
         Command::Mass {
             shape,
             density,
@@ -181,20 +180,13 @@ fn main() -> ExitCode {
         Command::Lambda {
             shape,
             cell,
-            scale,
-            translate,
-            rotate,
+            pose,
             out,
             json,
-        } => shape_cmd::lambda(
-            &shape,
-            cell,
-            scale,
-            translate.unwrap_or(talus_core::Vec3::ZERO),
-            rotate.unwrap_or(talus_core::Quat::IDENTITY),
-            &out,
-            json,
-        ),
+        } => {
+            let (scale, translate, rotate) = pose.parts();
+            shape_cmd::lambda(&shape, cell, scale, translate, rotate, &out, json)
+        }
     };
     ExitCode::from(code)
 }

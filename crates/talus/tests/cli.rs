@@ -831,3 +831,47 @@ random_orientation = true
         stderr(&o)
     );
 }
+
+#[test]
+fn overlap_reports_the_exact_region_with_the_normal_from_a_toward_b() {
+    let d = tmp("overlap");
+    std::fs::write(d.join("cube.stl"), box_stl(0.01, 0.01, 0.01, &[], false)).unwrap();
+    let cube = d.join("cube.stl");
+    let c = cube.to_str().unwrap();
+    let json = |args: &[&str]| -> serde_json::Value {
+        let o = run(args);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let close = |v: &serde_json::Value, want: f64, scale: f64| (v.as_f64().unwrap() - want).abs() < 1e-9 * scale;
+    // B = A moved 9 mm along x: a 1 × 10 × 10 mm slab, force on B along +x
+    let v = json(&["overlap", c, c, "--translate", "0.009,0,0", "--json"]);
+    let r = &v["regions"][0];
+    assert!(close(&r["volume"], 1e-7, 1e-7) && close(&r["area"], 1e-4, 1e-4), "{v}");
+    assert!(
+        close(&r["centroid"][0], 0.0095, 0.01) && close(&r["normal"][0], 1.0, 1.0),
+        "{v}"
+    );
+    // B sunk 2 mm into the half-space y < 0
+    let v = json(&["overlap", "plane:0,1,0,0", c, "--translate", "0,-0.002,0", "--json"]);
+    let r = &v["regions"][0];
+    assert!(
+        close(&r["volume"], 2e-7, 2e-7) && close(&r["normal"][1], 1.0, 1.0) && close(&r["centroid"][1], -0.001, 0.01),
+        "{v}"
+    );
+    // apart: no regions
+    let v = json(&["overlap", c, c, "--translate", "0.02,0,0", "--json"]);
+    assert_eq!(v["regions"].as_array().unwrap().len(), 0);
+    // a bad plane and a non-convex B: exit 2
+    for args in [
+        vec!["overlap", "plane:0,0,0,1", c],
+        vec!["overlap", c, "shapes-missing.stl"],
+    ] {
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+    }
+    let rock = root().join("shapes/Rock.stl");
+    let o = run(&["overlap", c, rock.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("convex"), "{}", stderr(&o));
+}

@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
-"""Checks a finished icosahedra run: finite state, no vertex behind a wall, no two bodies closer
-than twice the inradius (their inscribed spheres would overlap: a certain interpenetration),
-the kinetic energy history, and the packing fraction of the bed's core.
+"""Checks a finished icosahedra run: finite state, no body whose centre is closer to a wall than
+0.9 inradius and no two bodies closer than 1.9 inradii (contacts overlap a little by design —
+the settled overlaps are about 2 % of the inradius — so a tenth of the inradius is already a
+body passing into another), the kinetic energy history, and the packing fraction of the bed's
+core.
 Usage: examples/icosahedra/check.py RUN_DIR [--half-width 0.015] [--scale 2.0]"""
 import csv, math, sys
 
@@ -45,10 +47,10 @@ inner = half - 2 * R
 n_core = sum(1 for p in pos if lo <= p[1] <= hi and abs(p[0]) <= inner and abs(p[2]) <= inner)
 phi_core = n_core * vol / ((2 * inner) ** 2 * (hi - lo)) if hi > lo else float("nan")
 print(f"particles {len(rows)}, non-finite {len(bad)}, removed {stats[-1]['removed']}")
-print(f"closest centres {dmin:.4e} m = {dmin / r_in:.3f} inradius (>= 2 means no certain interpenetration)")
-print(f"smallest centre-to-wall distance {wall_gap:.4e} m = {wall_gap / r_in:.3f} inradius (>= 1 required)")
+print(f"closest centres {dmin:.4e} m = {dmin / r_in:.3f} inradius (>= 1.9 required)")
+print(f"smallest centre-to-wall distance {wall_gap:.4e} m = {wall_gap / r_in:.3f} inradius (>= 0.9 required)")
 print(f"kinetic energy: max {ke_max:.3e} J, final {ke[-1][1]:.3e} J ({ke[-1][1] / ke_max:.1e} of max) at t = {ke[-1][0]}")
 print(f"bed top {top:.4e} m; core packing fraction {phi_core:.3f} ({n_core} particles)")
-ok = not bad and dmin >= 2 * r_in and wall_gap >= r_in and ke[-1][1] < 1e-3 * ke_max
+ok = not bad and dmin >= 1.9 * r_in and wall_gap >= 0.9 * r_in and ke[-1][1] < 1e-3 * ke_max
 print("OK" if ok else "FAILED")
 sys.exit(0 if ok else 1)

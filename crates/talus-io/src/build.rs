@@ -800,13 +800,13 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
             t_mesh = t_mesh.min(std::f64::consts::PI * (mass / k_wall).sqrt());
         }
     }
-    if sim.dt > t_mesh / 20.0 {
+    if sim.dt > t_mesh / 10.0 {
         warnings.push(format!(
-            "dt = {:e} s is above 1/20 of the shortest mesh contact the model can produce ({:.3e} s, the stiffest \
+            "dt = {:e} s is above 1/10 of the shortest mesh contact the model can produce ({:.3e} s, the stiffest \
              contact: full bounding-disc area at the shortest lever); use dt <= {:.2e} s for well-resolved contacts",
             sim.dt,
             t_mesh,
-            t_mesh / 20.0
+            t_mesh / 10.0
         ));
     }
     if parts.is_empty() {

@@ -29,7 +29,7 @@ pub fn check(scene_path: &Path, sets: &[String]) -> u8 {
             }
             let dt = ls.scene.simulation.dt;
             outln!(
-                "ok: {} particles, {} walls, {} steps of dt = {:e} s ({:.1} % of the Rayleigh time {:.3e} s), skin {:e} m",
+                "ok: {} particles, {} walls, {} steps of dt = {:e} s ({:.1} % of the Rayleigh time {:.3e} s), skin {:.3e} m",
                 b.sim.particles.len(),
                 b.sim.walls.len(),
                 b.nsteps,

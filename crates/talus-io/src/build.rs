@@ -22,6 +22,9 @@ use talus_core::{Quat, SimConfig, Simulation, Vec3};
 
 /// Initial overlaps beyond this fraction of the smaller radius are input errors.
 pub const OVERLAP_TOLERANCE: f64 = 0.01;
+/// A mesh body's deepest vertex behind a wall, beyond this fraction of its volume-equivalent
+/// radius, is an input error.
+pub const MESH_WALL_TOLERANCE: f64 = 0.1;
 /// A time step above this fraction of the Rayleigh time draws a warning.
 pub const RAYLEIGH_WARN: f64 = 0.2;
 
@@ -401,12 +404,15 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
                         let (radius, orient) = match &shapes[si] {
                             Shape::Sphere { radius } => (r.diameter.map_or(*radius, |d| 0.5 * d), Quat::IDENTITY),
                             Shape::Mesh(m) => {
-                                if r.diameter.is_some() {
+                                // a Talus final.csv carries the volume-equivalent radius: accept it
+                                let same =
+                                    |d: f64| (0.5 * d - m.equivalent_radius()).abs() <= 1e-9 * m.equivalent_radius();
+                                if r.diameter.is_some_and(|d| !same(d)) {
                                     errs.push(InputError::new(
                                         &path,
                                         format!("line {}", r.line),
-                                        format!("a diameter or radius is given for a particle of mesh shape '{shape}'"),
-                                        "sizes of mesh particles come from the shape's STL and scale: drop the column",
+                                        format!("the diameter or radius differs from the size of mesh shape '{shape}'"),
+                                        "sizes of mesh particles come from the shape's STL and scale: drop the column (a final.csv's volume-equivalent radius is accepted)",
                                     ));
                                     continue;
                                 }
@@ -690,9 +696,24 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
                 ));
             }
         }
+        // depth of the deepest point behind each wall, and the size it is compared with: spheres
+        // by their radius (1 %); mesh bodies by their deepest vertex against 10 % of their
+        // volume-equivalent radius (settled mesh contacts overlap a few per cent by design)
+        let (mesh, size, tol) = match &shapes[p.init.shape as usize] {
+            Shape::Mesh(m) if p.rigid.is_some() => (Some(m), m.equivalent_radius(), MESH_WALL_TOLERANCE),
+            _ => (None, p.init.radius, OVERLAP_TOLERANCE),
+        };
         for (w, wall) in walls.iter().enumerate() {
-            let d = p.init.radius - wall.signed_distance(p.init.pos);
-            if d > OVERLAP_TOLERANCE * p.init.radius {
+            let d = match mesh {
+                Some(m) => m
+                    .body_mesh
+                    .vertices
+                    .iter()
+                    .map(|v| -wall.signed_distance(p.init.pos + p.init.orient * *v))
+                    .fold(f64::NEG_INFINITY, f64::max),
+                None => p.init.radius - wall.signed_distance(p.init.pos),
+            };
+            if d > tol * size {
                 errs.push(InputError::new(
                     f,
                     format!("particles.{}", p.group),
@@ -701,7 +722,7 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
                         p.init.id,
                         wall_names[w],
                         d,
-                        100.0 * d / p.init.radius
+                        100.0 * d / size
                     ),
                     "place particles on the side the wall normal points to, without overlap",
                 ));

@@ -704,6 +704,22 @@ fn mesh_particles_move_as_rigid_bodies_and_are_written_in_the_interface_frames()
     );
     let r_eq = (3.0 * 1e-6 / (4.0 * std::f64::consts::PI)).cbrt();
     assert!((row[13] - r_eq).abs() < 1e-12, "radius {}", row[13]);
+    // a mesh final.csv reads back as it is (with its radius column), also next to a wall the
+    // body touches: the wall check uses the body's vertices, not its bounding sphere
+    let again = d.join("again.toml");
+    let scene2 = std::fs::read_to_string(d.join("scene.toml")).unwrap().replace("file = \"p.csv\"", &format!("file = \"{}\"", out.join("final.csv").display()))
+        + "[walls.floor]\nkind = \"plane\"\npoint = [0.0, -0.0096, 0.0]\nnormal = [0.0, 1.0, 0.0]\nmaterial = \"glass\"\n";
+    std::fs::write(&again, scene2).unwrap();
+    let o = run(&["check", again.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // (its lowest vertex is at y = -0.00961: a wall at -0.005 cuts 4.6 mm deep and is refused)
+    let sunk = std::fs::read_to_string(&again)
+        .unwrap()
+        .replace("-0.0096, 0.0]", "-0.005, 0.0]");
+    std::fs::write(&again, sunk).unwrap();
+    let o = run(&["check", again.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("overlaps wall 'floor'"), "{}", stderr(&o));
     // the surfaces are in the VTK series, one file per snapshot
     let pvd = std::fs::read_to_string(out.join("vtk/particles.pvd")).unwrap();
     assert!(

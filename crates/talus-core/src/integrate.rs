@@ -134,9 +134,3 @@ pub fn half_kick(p: &mut Particles, dt: Real) -> Option<usize> {
         })
         .min()
 }
-
-/// Zeroes the force and torque accumulators.
-pub fn clear_forces(p: &mut Particles) {
-    p.force.iter_mut().for_each(|f| *f = Vec3::ZERO);
-    p.torque.iter_mut().for_each(|t| *t = Vec3::ZERO);
-}

@@ -227,7 +227,6 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
 
     // [shapes]
     let shape_names: Vec<String> = s.shapes.keys().cloned().collect();
-    let mut shape_diam = Vec::new();
     let mut shapes: Vec<Shape> = Vec::new();
     for (name, sh) in &s.shapes {
         match sh {
@@ -239,7 +238,6 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
                         "give the diameter in m",
                     );
                 }
-                shape_diam.push(*diameter);
                 shapes.push(Shape::Sphere { radius: 0.5 * diameter });
             }
             ShapeSec::Mesh {
@@ -247,7 +245,6 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
                 scale,
                 curvature_factor,
             } => {
-                shape_diam.push(f64::NAN);
                 let key = |k: &str| format!("shapes.{name}.{k}");
                 if !(*scale > 0.0 && scale.is_finite()) {
                     e!(
@@ -875,16 +872,7 @@ fn random_quat(rng: &mut Rng) -> Quat {
 
 /// Reads, scales, checks and prepares a mesh shape; repairs made are returned as warnings.
 pub fn load_mesh_shape(path: &Path, scale: f64, curvature_factor: f64) -> Result<(MeshShape, Vec<String>), InputError> {
-    let raw = crate::stl::read_stl(path)?;
-    let scaled: Vec<[Vec3; 3]> = raw.iter().map(|t| t.map(|v| v * scale)).collect();
-    let (mesh, warnings) = talus_core::mesh::repair::build(&scaled).map_err(|e| {
-        InputError::new(
-            path,
-            "",
-            e.to_string(),
-            "repair the mesh in a mesh editor (it must be a closed, watertight solid)",
-        )
-    })?;
+    let (mesh, warnings) = crate::stl::read_mesh(path, scale)?;
     Ok((MeshShape::new(&mesh, curvature_factor), warnings))
 }
 

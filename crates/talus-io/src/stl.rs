@@ -33,11 +33,13 @@ pub fn read_stl(path: &Path) -> Result<Vec<[Vec3; 3]>, InputError> {
     parse_stl(&bytes, path)
 }
 
-/// Reads an STL file and builds the checked, closed, outward-oriented mesh; mesh defects
-/// become input errors naming the file. Returns the mesh and the repair warnings.
-pub fn read_mesh(path: &Path) -> Result<(TriMesh, Vec<String>), InputError> {
+/// Reads an STL file, multiplies its coordinates by `scale`, and builds the checked, closed,
+/// outward-oriented mesh; mesh defects become input errors naming the file. Returns the mesh
+/// and the repair warnings.
+pub fn read_mesh(path: &Path, scale: f64) -> Result<(TriMesh, Vec<String>), InputError> {
     let raw = read_stl(path)?;
-    repair::build(&raw).map_err(|e| mesh_error(path, &e))
+    let scaled: Vec<[Vec3; 3]> = raw.iter().map(|t| t.map(|v| v * scale)).collect();
+    repair::build(&scaled).map_err(|e| mesh_error(path, &e))
 }
 
 /// An input error for a mesh defect found in `path`.
@@ -606,7 +608,7 @@ mod tests {
     fn mesh_defects_become_input_errors() {
         let file = tmp("open.stl");
         write_stl_binary(&file, &cube()[1..]).unwrap();
-        let e = read_mesh(&file).unwrap_err();
+        let e = read_mesh(&file, 1.0).unwrap_err();
         std::fs::remove_file(&file).unwrap();
         assert!(e.message.contains("not closed") && e.hint.contains("Fill"), "{e}");
     }

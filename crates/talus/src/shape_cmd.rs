@@ -14,26 +14,14 @@ fn load(path: &Path, scale: f64) -> Result<TriMesh, u8> {
         eprintln!("error: --scale {scale}: must be positive\n  fix: e.g. --scale 0.001 for a file in mm");
         return Err(2);
     }
-    let raw = talus_io::stl::read_stl(path).map_err(|e| {
+    let (mesh, warnings) = talus_io::stl::read_mesh(path, scale).map_err(|e| {
         eprintln!("error: {e}");
         2u8
     })?;
-    let scaled: Vec<[Vec3; 3]> = raw.iter().map(|t| t.map(|v| v * scale)).collect();
-    match talus_core::mesh::repair::build(&scaled) {
-        Ok((mesh, warnings)) => {
-            for w in warnings {
-                eprintln!("warning: {}: {w}", path.display());
-            }
-            Ok(mesh)
-        }
-        Err(e) => {
-            eprintln!(
-                "error: {}: {e}\n  fix: repair the mesh in a mesh editor (it must be a closed, watertight solid)",
-                path.display()
-            );
-            Err(2)
-        }
+    for w in warnings {
+        eprintln!("warning: {}: {w}", path.display());
     }
+    Ok(mesh)
 }
 
 fn fmt3(v: Vec3) -> String {

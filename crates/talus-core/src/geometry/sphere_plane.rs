@@ -29,16 +29,18 @@ pub fn kinematics(
     let dvec = normal * s; // from the wall point to the centre
     let arm = radius - 0.5 * delta_w;
     let vr = v - v_wall;
-    let (n, wv) = if r > 1e-12 * radius {
+    // LIGGGHTS's form (§7.1) while the centre is in front of the plane; on or behind it
+    // (runaway) the normal is the plane's and the lever is taken directly
+    let regular = r > 1e-12 * radius;
+    let (n, wv) = if regular {
         let rinv = 1.0 / r;
         (dvec * rinv, w * arm * rinv)
     } else {
-        // centre on or behind the plane (runaway): the normal is the plane's
         (normal, w * arm / radius.max(Real::MIN_POSITIVE))
     };
     let vn = vr.dot(n);
     let vt = vr - n * vn;
-    let vtr = if r > 1e-12 * radius {
+    let vtr = if regular {
         vt + dvec.cross(wv)
     } else {
         vt + n.cross(w * arm)

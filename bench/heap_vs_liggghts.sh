@@ -1,15 +1,19 @@
 #!/usr/bin/env bash
-# Wall time of the repose heap (examples/repose, dt = 1e-5) in Talus and in LIGGGHTS 3.8, run one
-# after the other on this machine, single-threaded both. Prints the ratio, particle-steps per
-# second and Talus's time per stage. Needs `liggghts` (Debian: apt-get install -y liggghts).
-# Usage: bench/heap_vs_liggghts.sh [--tend 2.0] [--mu 0.3] [--seed 1] [--out out/bench]
+# Wall time of the repose heap (examples/repose, dt = 1e-5; by default the first 0.3 s: the fall
+# and the impact on the base) in Talus and in LIGGGHTS 3.8, run one after the other on this
+# machine, single-threaded both. Prints two ratios — whole-process wall time (what a user waits
+# for: start-up, reading, the run) and time-stepping loop time (LIGGGHTS's "Loop time", Talus's
+# wall_seconds) — particle-steps per second and Talus's time per stage.
+# Needs `liggghts` (Debian: apt-get install -y liggghts).
+# Usage: bench/heap_vs_liggghts.sh [--tend 0.3] [--mu 0.3] [--seed 1] [--threads 1] [--out out/bench]
 # Machines are noisy: compare numbers from one invocation only.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-tend=2.0; mu=0.3; seed=1; out=out/bench
+tend=0.3; mu=0.3; seed=1; threads=1; out=out/bench
 while [ $# -gt 0 ]; do
   case "$1" in
     --tend) tend=$2; shift 2 ;; --mu) mu=$2; shift 2 ;; --seed) seed=$2; shift 2 ;; --out) out=$2; shift 2 ;;
+    --threads) threads=$2; shift 2 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -25,17 +29,19 @@ mkdir -p "$out/post_bench"
 ( cd "$out" && /usr/bin/time -f "%e" -o liggghts.time liggghts -in "$root/validation/liggghts/heap/heap.liggghts" \
     -var mu "$mu" -var dt $dt -var tend "$tend" -var nsteps "$nsteps" -var data heap.data -var tag bench \
     -log liggghts.log -screen none )
-"$root/target/release/talus" run "$root/examples/repose/scene.toml" --out "$out/talus" --quiet --threads 1 \
+/usr/bin/time -f "%e" -o "$out/talus.time" "$root/target/release/talus" run "$root/examples/repose/scene.toml" --out "$out/talus" --quiet --threads "$threads" \
   --set simulation.dt=$dt --set simulation.end_time="$tend" --set interactions.default.friction="$mu" \
   --set particles.heap.file="heap_s$seed.csv" --set output.vtk=false --set output.every="$tend"
 python_free_json() { sed -nE "s/.*\"$1\": ([0-9.eE+-]+).*/\1/p" "$out/talus/summary.json" | head -1; }
-lw=$(cat "$out/liggghts.time"); tw=$(python_free_json wall_seconds); ps=$(python_free_json particle_steps)
-echo "heap, $nsteps steps of dt = $dt, mu = $mu, seed $seed, 1 thread each, $(nproc) cores, $(date -u +%F)"
-awk -v lw="$lw" -v tw="$tw" -v ps="$ps" 'BEGIN {
-  printf "LIGGGHTS 3.8: %8.2f s wall  %.3e particle-steps/s\n", lw, ps / lw
-  printf "Talus:        %8.2f s wall  %.3e particle-steps/s\n", tw, ps / tw
-  printf "speed-up Talus / LIGGGHTS: %.2f\n", lw / tw }'
+lw=$(cat "$out/liggghts.time"); ll=$(sed -nE 's/^Loop time of ([0-9.eE+-]+) on.*/\1/p' "$out/liggghts.log" | tail -1)
+tw=$(cat "$out/talus.time"); tl=$(python_free_json wall_seconds); ps=$(python_free_json particle_steps)
+echo "heap, $nsteps steps of dt = $dt, mu = $mu, seed $seed, LIGGGHTS 1 thread, Talus $threads thread(s), $(nproc) cores, $(date -u +%F)"
+awk -v lw="$lw" -v ll="$ll" -v tw="$tw" -v tl="$tl" -v ps="$ps" 'BEGIN {
+  printf "                 process wall   loop      loop particle-steps/s\n"
+  printf "LIGGGHTS 3.8:    %8.2f s  %8.2f s  %.3e\n", lw, ll, ps / ll
+  printf "Talus:           %8.2f s  %8.2f s  %.3e\n", tw, tl, ps / tl
+  printf "speed-up Talus / LIGGGHTS: %.2f (process wall), %.2f (loop)\n", lw / tw, ll / tl }'
 echo "Talus stage seconds: integrate $(python_free_json integrate), neighbour $(python_free_json neighbor), forces $(python_free_json forces), output $(python_free_json output)"
-echo "(particle-steps: Talus's count, the same run in both codes; LIGGGHTS wall time includes its start-up, about 0.1 s)"
+echo "(particle-steps: Talus's count, the same run in both codes)"
 "$root/target/release/talus" repose "$out/talus" | sed 's/^/Talus heap: /'
 "$root/target/release/talus" repose "$out/final_bench.txt" | sed 's/^/LIGGGHTS heap: /'

@@ -11,7 +11,7 @@
 //! bounded and includes the gyroscopic term; then `L += T dt/2` after the forces. The angular
 //! velocity is derived: ω = R I⁻¹ Rᵀ L.
 
-use crate::neighbor::verlet::PAR_MIN;
+use crate::par;
 use crate::particles::Particles;
 use crate::{Quat, Real, Vec3};
 use rayon::prelude::*;
@@ -48,11 +48,54 @@ pub fn angular_velocity(q: Quat, l: Vec3, inertia: Vec3) -> Vec3 {
     q * ((q.inverse() * l) / inertia)
 }
 
+/// Particles per parallel task in the particle loops (large: a task costs about a microsecond).
+pub const CHUNK: usize = 2048;
+
+/// How each particle is integrated, and its kick factors, precomputed for one storage order.
+/// The factors are LIGGGHTS's own expressions (`dtfm = dtf / m`, `dtirot = (dtf/0.4)/(r r m)`,
+/// sphere-physics.md §4.2) evaluated once instead of every half step: the same bits, no divisions
+/// in the step loop.
+#[derive(Clone, Debug, Default)]
+pub struct Kick {
+    /// 0: fixed, 1: sphere, 2: rigid body.
+    pub kind: Vec<u8>,
+    /// dtf / m.
+    pub dtfm: Vec<Real>,
+    /// (dtf / 0.4) / (r r m) for spheres (unused for rigid bodies).
+    pub dtirot: Vec<Real>,
+}
+
+impl Kick {
+    /// Factors for the particles as stored now.
+    pub fn compute(&mut self, p: &Particles, dt: Real) {
+        let dtf = 0.5 * dt;
+        let dtfrot = dtf / SPHERE_INERTIA;
+        let n = p.len();
+        self.kind.clear();
+        self.dtfm.clear();
+        self.dtirot.clear();
+        for i in 0..n {
+            self.kind.push(if p.fixed[i] {
+                0
+            } else if p.rigid[i] {
+                2
+            } else {
+                1
+            });
+            self.dtfm.push(dtf / p.mass[i]);
+            self.dtirot.push(dtfrot / (p.radius[i] * p.radius[i] * p.mass[i]));
+        }
+    }
+}
+
 /// Step 1 of §4.2: `v += (dtf/m) F; x += dt v; ω += ((dtf/0.4)/(r r m)) T` for every free
-/// sphere; for rigid bodies `L += dtf T` and the free rotation.
-pub fn half_kick_drift(p: &mut Particles, dt: Real) {
+/// sphere; for rigid bodies `L += dtf T` and the free rotation. `k` must match the storage order.
+/// Returns whether some particle is now farther than `sqrt(limit_sq)` from its position in
+/// `hold` (the neighbour-list decision of §5.1, done in the same pass over the positions).
+/// Consumes the forces and torques: they are zero afterwards, ready to be accumulated by the
+/// next force evaluation (which saves that stage a pass clearing them).
+pub fn half_kick_drift(p: &mut Particles, k: &Kick, dt: Real, hold: &[Vec3], limit_sq: Real) -> bool {
     let dtf = 0.5 * dt;
-    let dtfrot = dtf / SPHERE_INERTIA;
     let Particles {
         pos,
         vel,
@@ -60,77 +103,169 @@ pub fn half_kick_drift(p: &mut Particles, dt: Real) {
         orient,
         force,
         torque,
-        radius,
-        mass,
-        fixed,
-        rigid,
         inertia,
         angmom,
         ..
     } = p;
-    pos.par_iter_mut()
-        .with_min_len(PAR_MIN)
-        .zip(vel.par_iter_mut())
-        .zip(omega.par_iter_mut())
-        .zip(orient.par_iter_mut())
-        .zip(angmom.par_iter_mut())
-        .enumerate()
-        .for_each(|(i, ((((x, v), w), q), l))| {
-            if fixed[i] {
-                return;
+    let inertia = &inertia[..];
+    let n = pos.len();
+    type DriftChunk<'a> = (
+        usize,
+        (
+            (((&'a mut [Vec3], &'a mut [Vec3]), &'a mut [Vec3]), &'a mut [Vec3]),
+            &'a mut [Vec3],
+        ),
+    );
+    let drift = |(c, ((((x, v), w), f), t)): DriftChunk| {
+        let r = c * CHUNK..c * CHUNK + x.len();
+        let (kind, dtfm, dtirot) = (&k.kind[r.clone()], &k.dtfm[r.clone()], &k.dtirot[r.clone()]);
+        let h = &hold[r];
+        let mut moved = false;
+        for a in 0..x.len() {
+            // new values in registers first: the displacement test must not re-read the store
+            let nx = match kind[a] {
+                1 => {
+                    let nv = v[a] + dtfm[a] * f[a];
+                    v[a] = nv;
+                    w[a] += dtirot[a] * t[a];
+                    t[a] = Vec3::ZERO;
+                    x[a] + dt * nv
+                }
+                2 => {
+                    // (the torque is used and cleared by the rotation pass below)
+                    let nv = v[a] + dtfm[a] * f[a];
+                    v[a] = nv;
+                    x[a] + dt * nv
+                }
+                _ => {
+                    f[a] = Vec3::ZERO;
+                    t[a] = Vec3::ZERO;
+                    continue;
+                }
+            };
+            f[a] = Vec3::ZERO;
+            x[a] = nx;
+            moved |= nx.distance_squared(h[a]) > limit_sq;
+        }
+        moved
+    };
+    let moved = if par::serial(n, CHUNK) {
+        pos.chunks_mut(CHUNK)
+            .zip(vel.chunks_mut(CHUNK))
+            .zip(omega.chunks_mut(CHUNK))
+            .zip(force.chunks_mut(CHUNK))
+            .zip(torque.chunks_mut(CHUNK))
+            .enumerate()
+            .map(drift)
+            .fold(false, |a, b| a | b)
+    } else {
+        pos.par_chunks_mut(CHUNK)
+            .zip(vel.par_chunks_mut(CHUNK))
+            .zip(omega.par_chunks_mut(CHUNK))
+            .zip(force.par_chunks_mut(CHUNK))
+            .zip(torque.par_chunks_mut(CHUNK))
+            .enumerate()
+            .map(drift)
+            .reduce(|| false, |a, b| a | b)
+    };
+    // rigid-body rotation (separate pass: spheres never touch orientations or momenta);
+    // rotations are expensive, so these chunks are small
+    const RCHUNK: usize = 64;
+    if k.kind.contains(&2) {
+        type RotChunk<'a> = (
+            usize,
+            (((&'a mut [Quat], &'a mut [Vec3]), &'a mut [Vec3]), &'a mut [Vec3]),
+        );
+        let rotate = |(c, (((q, l), w), t)): RotChunk| {
+            let base = c * RCHUNK;
+            for a in 0..q.len() {
+                let i = base + a;
+                if k.kind[i] == 2 {
+                    l[a] += dtf * t[a];
+                    t[a] = Vec3::ZERO;
+                    q[a] = free_rotation(q[a], l[a], inertia[i], dt);
+                    w[a] = angular_velocity(q[a], l[a], inertia[i]);
+                }
             }
-            let dtfm = dtf / mass[i];
-            *v += dtfm * force[i];
-            *x += dt * *v;
-            if rigid[i] {
-                *l += dtf * torque[i];
-                *q = free_rotation(*q, *l, inertia[i], dt);
-                *w = angular_velocity(*q, *l, inertia[i]);
-            } else {
-                let dtirot = dtfrot / (radius[i] * radius[i] * mass[i]);
-                *w += dtirot * torque[i];
-            }
-        });
+        };
+        if par::serial(n, RCHUNK) {
+            orient
+                .chunks_mut(RCHUNK)
+                .zip(angmom.chunks_mut(RCHUNK))
+                .zip(omega.chunks_mut(RCHUNK))
+                .zip(torque.chunks_mut(RCHUNK))
+                .enumerate()
+                .for_each(rotate);
+        } else {
+            orient
+                .par_chunks_mut(RCHUNK)
+                .zip(angmom.par_chunks_mut(RCHUNK))
+                .zip(omega.par_chunks_mut(RCHUNK))
+                .zip(torque.par_chunks_mut(RCHUNK))
+                .enumerate()
+                .for_each(rotate);
+        }
+    }
+    moved
 }
 
 /// Step 4 of §4.2: `v += (dtf/m) F; ω += ((dtf/0.4)/(r r m)) T` (rigid bodies: `L += dtf T`).
 /// Returns the smallest storage index whose velocity or spin became non-finite, if any.
-pub fn half_kick(p: &mut Particles, dt: Real) -> Option<usize> {
+pub fn half_kick(p: &mut Particles, k: &Kick, dt: Real) -> Option<usize> {
     let dtf = 0.5 * dt;
-    let dtfrot = dtf / SPHERE_INERTIA;
     let Particles {
         vel,
         omega,
         orient,
         force,
         torque,
-        radius,
-        mass,
-        fixed,
-        rigid,
         inertia,
         angmom,
         ..
     } = p;
-    vel.par_iter_mut()
-        .with_min_len(PAR_MIN)
-        .zip(omega.par_iter_mut())
-        .zip(angmom.par_iter_mut())
-        .enumerate()
-        .filter_map(|(i, ((v, w), l))| {
-            if fixed[i] {
-                return None;
-            }
-            let dtfm = dtf / mass[i];
-            *v += dtfm * force[i];
-            if rigid[i] {
-                *l += dtf * torque[i];
-                *w = angular_velocity(orient[i], *l, inertia[i]);
-            } else {
-                let dtirot = dtfrot / (radius[i] * radius[i] * mass[i]);
-                *w += dtirot * torque[i];
-            }
-            (!(v.is_finite() && w.is_finite())).then_some(i)
-        })
-        .min()
+    let (force, torque, inertia, orient) = (&force[..], &torque[..], &inertia[..], &orient[..]);
+    let n = vel.len();
+    type KickChunk<'a> = (usize, ((&'a mut [Vec3], &'a mut [Vec3]), &'a mut [Vec3]));
+    let kick = |(c, ((v, w), l)): KickChunk| {
+        let base = c * CHUNK;
+        let r = base..base + v.len();
+        let (kind, dtfm, dtirot) = (&k.kind[r.clone()], &k.dtfm[r.clone()], &k.dtirot[r.clone()]);
+        let (f, t, q, inr) = (&force[r.clone()], &torque[r.clone()], &orient[r.clone()], &inertia[r]);
+        let mut bad = false;
+        for a in 0..v.len() {
+            let (nv, nw) = match kind[a] {
+                1 => (v[a] + dtfm[a] * f[a], w[a] + dtirot[a] * t[a]),
+                2 => {
+                    l[a] += dtf * t[a];
+                    (v[a] + dtfm[a] * f[a], angular_velocity(q[a], l[a], inr[a]))
+                }
+                _ => continue,
+            };
+            v[a] = nv;
+            w[a] = nw;
+            // 0·x is 0 for every finite x and NaN for infinities and NaN
+            bad |= (nv + nw).element_sum() * 0.0 != 0.0;
+        }
+        if !bad {
+            return None;
+        }
+        (0..v.len())
+            .find(|&a| kind[a] != 0 && !(v[a].is_finite() && w[a].is_finite()))
+            .map(|a| base + a)
+    };
+    if par::serial(n, CHUNK) {
+        vel.chunks_mut(CHUNK)
+            .zip(omega.chunks_mut(CHUNK))
+            .zip(angmom.chunks_mut(CHUNK))
+            .enumerate()
+            .filter_map(kick)
+            .min()
+    } else {
+        vel.par_chunks_mut(CHUNK)
+            .zip(omega.par_chunks_mut(CHUNK))
+            .zip(angmom.par_chunks_mut(CHUNK))
+            .enumerate()
+            .filter_map(kick)
+            .min()
+    }
 }

@@ -20,6 +20,7 @@ pub mod math;
 pub mod mesh;
 pub mod neighbor;
 pub mod pack;
+pub mod par;
 pub mod particles;
 pub mod rng;
 pub mod shape;

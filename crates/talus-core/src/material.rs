@@ -90,6 +90,11 @@ impl PairTable {
         &self.data[a * self.n + b]
     }
 
+    /// True when some pair has rolling resistance.
+    pub fn any_rolling(&self) -> bool {
+        self.data.iter().any(|p| p.rolling_friction > 0.0)
+    }
+
     /// Number of materials.
     pub fn len(&self) -> usize {
         self.n

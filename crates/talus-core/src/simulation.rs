@@ -1,8 +1,9 @@
 //! The simulation state and the time step.
 //!
 //! [`Simulation::step`] is one fixed list of stages (sphere-physics.md §4.2):
-//! 1. half kick and drift (integrated particles only);
-//! 2. neighbour decision: if some particle moved more than skin/2, save the contact histories,
+//! 1. half kick and drift (integrated particles only), noting whether some particle is now
+//!    more than skin/2 from where it was at the last rebuild;
+//! 2. neighbour decision: if one is, save the contact histories,
 //!    remove particles that left the domain, sort particles by cell every `sort_every` steps,
 //!    rebuild the cell grid, the pair list and the wall list, restore the histories;
 //! 3. forces: every pair and wall contact into its own slot (in parallel, no shared writes),
@@ -11,14 +12,15 @@
 //! 4. second half kick.
 
 use crate::contact::volumetric::{self, BodyState};
-use crate::contact::{hertz_mindlin, ContactOptions, PairForce};
+use crate::contact::{hertz_mindlin, ContactOptions, History, PairForce};
 use crate::geometry::convex::ConvexPolyhedron;
 use crate::geometry::{mesh_mesh, mesh_plane, sphere_plane, sphere_sphere};
 use crate::integrate;
 use crate::material::{Material, PairTable};
 use crate::math::Aabb;
-use crate::neighbor::verlet::{max_displacement_sq, SavedHistory, PAR_MIN};
+use crate::neighbor::verlet::{PairConst, SavedHistory};
 use crate::neighbor::{CellGrid, PairList, WallList};
+use crate::par;
 use crate::particles::Particles;
 use crate::shape::Shape;
 use crate::wall::Wall;
@@ -75,6 +77,9 @@ pub struct StageTimers {
     pub forces: Duration,
 }
 
+/// Pair and wall entries per parallel task in the force loops.
+const FORCE_CHUNK: usize = 4096;
+
 /// Overlap beyond this fraction of the smaller radius means the run has blown up.
 pub const RUNAWAY_OVERLAP: Real = 0.5;
 
@@ -87,7 +92,8 @@ pub struct Simulation {
     pub materials: Vec<Material>,
     /// Contact parameters per material pair.
     pub pair_params: PairTable,
-    /// Particle state.
+    /// Particle state. Masses, radii and `fixed` flags are read into per-particle factors at
+    /// every neighbour rebuild; change them only before the first step.
     pub particles: Particles,
     /// Walls.
     pub walls: Vec<Wall>,
@@ -101,6 +107,10 @@ pub struct Simulation {
     pub rebuilds: u64,
     /// Sum over the steps taken of the particles present in each (for throughput figures).
     pub particle_steps: u64,
+    /// Sum over the force evaluations of the candidate pairs and wall entries tested.
+    pub candidate_checks: u64,
+    /// Sum over the force evaluations of the contacts in touch (each evaluated by a contact law).
+    pub contact_evals: u64,
     /// Time per stage.
     pub timers: StageTimers,
     /// Set when the run became unstable; the caller stops.
@@ -112,8 +122,11 @@ pub struct Simulation {
     x_hold: Vec<Vec3>,
     saved: SavedHistory,
     pair_buf: Vec<PairForce>,
+    cand: Vec<u32>,
+    lanes: bool,
     wall_buf: Vec<(Vec3, Vec3)>,
     last_sort: u64,
+    kick: integrate::Kick,
     initialized: bool,
     gravity_acc: Vec3,
 }
@@ -145,6 +158,8 @@ impl Simulation {
             removed: 0,
             rebuilds: 0,
             particle_steps: 0,
+            candidate_checks: 0,
+            contact_evals: 0,
             timers: StageTimers::default(),
             instability: None,
             stats: StepStats::default(),
@@ -154,8 +169,11 @@ impl Simulation {
             x_hold: Vec::new(),
             saved: SavedHistory::default(),
             pair_buf: Vec::new(),
+            cand: Vec::new(),
+            lanes: false,
             wall_buf: Vec::new(),
             last_sort: 0,
+            kick: integrate::Kick::default(),
             initialized: false,
             gravity_acc,
         }
@@ -178,6 +196,8 @@ impl Simulation {
             return;
         }
         self.initialized = true;
+        // the batched sphere kernel covers Hertz–Mindlin without rolling resistance
+        self.lanes = !self.particles.rigid.iter().any(|&r| r) && !self.pair_params.any_rolling();
         self.rebuild(false);
         self.compute_forces(false);
     }
@@ -187,16 +207,16 @@ impl Simulation {
         self.setup();
         let dt = self.config.dt;
         let t0 = Instant::now();
-        integrate::half_kick_drift(&mut self.particles, dt);
-        let t1 = Instant::now();
         let half = 0.5 * self.config.skin;
-        if max_displacement_sq(&self.particles.pos, &self.x_hold) > half * half {
+        let moved = integrate::half_kick_drift(&mut self.particles, &self.kick, dt, &self.x_hold, half * half);
+        let t1 = Instant::now();
+        if moved {
             self.rebuild(true);
         }
         let t2 = Instant::now();
         self.compute_forces(true);
         let t3 = Instant::now();
-        let bad = integrate::half_kick(&mut self.particles, dt);
+        let bad = integrate::half_kick(&mut self.particles, &self.kick, dt);
         self.step += 1;
         self.particle_steps += self.particles.len() as u64;
         let t4 = Instant::now();
@@ -239,6 +259,7 @@ impl Simulation {
         if order.len() != n || order.iter().enumerate().any(|(k, &i)| k != i) {
             self.particles.permute(&order);
         }
+        self.kick.compute(&self.particles, self.config.dt);
         self.grid.build(&self.particles.pos, cell);
         self.pairs
             .build(&self.particles, &self.grid, self.config.skin, &self.saved);
@@ -248,186 +269,173 @@ impl Simulation {
         self.rebuilds += 1;
     }
 
-    /// Step 3 of §4.2: contact forces into per-contact slots, gather, gravity.
+    /// Step 3 of §4.2: contact forces, their sum per particle in a fixed order (a particle's
+    /// pairs by pair index, then its walls), then gravity (the post_force order of the reference
+    /// decks). On one thread the forces are added to the particles as they are computed; on
+    /// several, every contact writes its own slot and one gather per particle adds the slots in
+    /// the same order — the same operations in the same order, so the same bits either way.
     fn compute_forces(&mut self, update: bool) {
-        let dt = self.config.dt;
-        let opt = self.config.contact;
-        let p = &self.particles;
-        let table = &self.pair_params;
-        let shapes = &self.shapes;
-        let pl = &mut self.pairs;
-        self.pair_buf.resize(pl.pairs.len(), PairForce::default());
-        // pairs: (contacts, max overlap, worst overlap ratio, its pair index)
-        let (np, maxd, worst, worst_k) = pl
-            .pairs
-            .par_iter()
-            .with_min_len(PAR_MIN)
-            .zip(pl.hist.par_iter_mut())
-            .zip(pl.touched.par_iter_mut())
-            .zip(self.pair_buf.par_iter_mut())
-            .enumerate()
-            .map(|(k, (((&[i, j], hist), touched), out))| {
-                let (i, j) = (i as usize, j as usize);
-                let dx = p.pos[i] - p.pos[j];
-                let rsq = dx.length_squared();
-                let rsum = p.radius[i] + p.radius[j];
-                if rsq >= rsum * rsum {
-                    *out = PairForce::default();
-                    return (0usize, 0.0, 0.0, k);
-                }
-                if p.rigid[i] {
-                    // both are mesh bodies (the lists hold no mixed pairs)
-                    return match mesh_pair(p, shapes, table, &opt, i, j, hist, dt, update) {
-                        Some((f, delta)) => {
-                            *touched = true;
-                            *out = f;
-                            (1, delta, delta / p.radius[i].min(p.radius[j]), k)
-                        }
-                        None => {
-                            *hist = Default::default(); // mesh contact history ends with the contact
-                            *out = PairForce::default();
-                            (0, 0.0, 0.0, k)
-                        }
-                    };
-                }
-                *touched = true;
-                let bi = sphere_sphere::SphereBody {
-                    r: p.radius[i],
-                    m: p.mass[i],
-                    v: p.vel[i],
-                    w: p.omega[i],
-                };
-                let bj = sphere_sphere::SphereBody {
-                    r: p.radius[j],
-                    m: p.mass[j],
-                    v: p.vel[j],
-                    w: p.omega[j],
-                };
-                let kin = sphere_sphere::kinematics(dx, rsq, &bi, &bj);
-                let par = table.get(p.material[i] as usize, p.material[j] as usize);
-                *out = hertz_mindlin::pair_force(par, &opt, &kin, p.omega[i] - p.omega[j], hist, dt, update);
-                let ratio = kin.delta / bi.r.min(bj.r);
-                (1, kin.delta, ratio, k)
-            })
-            .reduce(
-                || (0, 0.0, 0.0, usize::MAX),
-                |a, b| {
-                    let (w, wk) = if b.2 > a.2 || (b.2 == a.2 && b.3 < a.3) {
-                        (b.2, b.3)
-                    } else {
-                        (a.2, a.3)
-                    };
-                    (a.0 + b.0, a.1.max(b.1), w, wk)
-                },
-            );
-        // walls
-        let walls = &self.walls;
-        let shapes = &self.shapes;
-        let wl = &mut self.wall_list;
-        self.wall_buf.resize(wl.entries.len(), (Vec3::ZERO, Vec3::ZERO));
-        let (nw, maxdw) = wl
-            .entries
-            .par_iter()
-            .with_min_len(PAR_MIN)
-            .zip(wl.hist.par_iter_mut())
-            .zip(wl.active.par_iter_mut())
-            .zip(self.wall_buf.par_iter_mut())
-            .map(|(((&[i, w], hist), active), out)| {
-                let i = i as usize;
-                let wall = &walls[w as usize];
-                let Wall::Plane {
-                    point,
-                    normal,
-                    material,
-                } = wall;
-                if p.rigid[i] {
-                    return match mesh_wall(p, shapes, table, &opt, i, *point, *normal, *material, hist, dt, update) {
-                        Some((f, t, delta)) => {
-                            *active = true;
-                            *out = (f, t);
-                            (1usize, delta)
-                        }
-                        None => {
-                            *active = false;
-                            *hist = Default::default();
-                            *out = (Vec3::ZERO, Vec3::ZERO);
-                            (0, 0.0)
-                        }
-                    };
-                }
-                match sphere_plane::kinematics(
-                    p.pos[i],
-                    p.radius[i],
-                    p.mass[i],
-                    p.vel[i],
-                    p.omega[i],
-                    *point,
-                    *normal,
-                    Vec3::ZERO,
-                ) {
-                    Some((kin, roll)) => {
-                        *active = true;
-                        let par = table.get(p.material[i] as usize, *material as usize);
-                        *out = hertz_mindlin::wall_force(par, &opt, &kin, roll, hist, dt, update);
-                        (1usize, kin.delta)
-                    }
-                    None => {
-                        // wall history ends with the contact (§7.2)
-                        *active = false;
-                        *hist = Default::default();
-                        *out = (Vec3::ZERO, Vec3::ZERO);
-                        (0, 0.0)
-                    }
-                }
-            })
-            .reduce(|| (0, 0.0), |a, b| (a.0 + b.0, a.1.max(b.1)));
-        self.stats = StepStats {
-            contacts: np + nw,
-            max_overlap: maxd.max(maxdw),
+        let mut force = std::mem::take(&mut self.particles.force);
+        let mut torque = std::mem::take(&mut self.particles.torque);
+        let ctx = ForceCtx {
+            p: &self.particles,
+            shapes: &self.shapes,
+            table: &self.pair_params,
+            opt: self.config.contact,
+            walls: &self.walls,
+            dt: self.config.dt,
+            update,
+            lanes: self.lanes,
         };
-        // gather in a fixed order, then gravity (post_force order of the reference decks)
         let g = self.gravity_acc;
-        let pb = &self.pair_buf;
-        let wb = &self.wall_buf;
-        let pl = &self.pairs;
-        let wl = &self.wall_list;
-        let Particles {
-            force, torque, mass, ..
-        } = &mut self.particles;
-        force
-            .par_iter_mut()
-            .with_min_len(PAR_MIN)
-            .zip(torque.par_iter_mut())
-            .enumerate()
-            .for_each(|(q, (f, t))| {
-                let mut fs = Vec3::ZERO;
-                let mut ts = Vec3::ZERO;
-                for &e in &pl.incid[pl.incid_start[q] as usize..pl.incid_start[q + 1] as usize] {
-                    let c = &pb[(e >> 1) as usize];
-                    if e & 1 == 0 {
-                        fs += c.force;
-                        ts += c.torque_i;
-                    } else {
-                        fs -= c.force;
-                        ts += c.torque_j;
-                    }
-                }
-                for c in &wb[wl.start[q] as usize..wl.start[q + 1] as usize] {
-                    fs += c.0;
-                    ts += c.1;
-                }
-                *f = fs + mass[q] * g;
-                *t = ts;
+        let pl = &mut self.pairs;
+        let wl = &mut self.wall_list;
+        let n = force.len();
+        let serial = par::serial(pl.pairs.len().max(wl.entries.len()).max(n), FORCE_CHUNK);
+        let (pacc, wacc) = if serial {
+            // the accumulators start at zero: cleared by the drift that used them (or never
+            // written before the first evaluation)
+            debug_assert!(force.iter().chain(&torque).all(|f| *f == Vec3::ZERO));
+            self.cand.resize(pl.pairs.len(), 0);
+            let chunk = PairChunk {
+                base: 0,
+                pairs: &pl.pairs,
+                consts: &pl.consts,
+                hist: &mut pl.hist,
+                touched: &mut pl.touched,
+                active: &mut pl.active,
+                cand: &mut self.cand,
+            };
+            let pacc = ctx.pairs(chunk, |k, [i, j], c| {
+                force[i] += c.force;
+                torque[i] += c.torque_i;
+                force[j] -= c.force;
+                torque[j] += c.torque_j;
+                let _ = k;
             });
-        if worst > RUNAWAY_OVERLAP {
-            let [i, j] = self.pairs.pairs[worst_k];
+            let mut wacc = Acc::default();
+            for (k, &[i, w]) in wl.entries.iter().enumerate() {
+                let i = i as usize;
+                match ctx.wall(i, w as usize, &mut wl.hist[k]) {
+                    Some((f, t, delta)) => {
+                        wl.active[k] = true;
+                        force[i] += f;
+                        torque[i] += t;
+                        wacc.add(delta, 0.0, k);
+                    }
+                    None => wl.active[k] = false,
+                }
+            }
+            for (f, &m) in force.iter_mut().zip(&ctx.p.mass) {
+                *f += m * g;
+            }
+            (pacc, wacc)
+        } else {
+            self.pair_buf.resize(pl.pairs.len(), PairForce::default());
+            self.wall_buf.resize(wl.entries.len(), (Vec3::ZERO, Vec3::ZERO));
+            self.cand.resize(pl.pairs.len(), 0);
+            let pacc = pl
+                .pairs
+                .par_chunks(FORCE_CHUNK)
+                .zip(pl.hist.par_chunks_mut(FORCE_CHUNK))
+                .zip(pl.touched.par_chunks_mut(FORCE_CHUNK))
+                .zip(pl.active.par_chunks_mut(FORCE_CHUNK))
+                .zip(self.pair_buf.par_chunks_mut(FORCE_CHUNK))
+                .zip(pl.consts.par_chunks(FORCE_CHUNK))
+                .zip(self.cand.par_chunks_mut(FORCE_CHUNK))
+                .enumerate()
+                .map(|(c, ((((((pairs, hist), touched), active), out), consts), cand))| {
+                    let chunk = PairChunk {
+                        base: c * FORCE_CHUNK,
+                        pairs,
+                        consts,
+                        hist,
+                        touched,
+                        active,
+                        cand,
+                    };
+                    ctx.pairs(chunk, |a, _, f| out[a] = f)
+                })
+                .reduce(Acc::default, Acc::join);
+            let wacc = wl
+                .entries
+                .par_chunks(FORCE_CHUNK)
+                .zip(wl.hist.par_chunks_mut(FORCE_CHUNK))
+                .zip(wl.active.par_chunks_mut(FORCE_CHUNK))
+                .zip(self.wall_buf.par_chunks_mut(FORCE_CHUNK))
+                .enumerate()
+                .map(|(c, (((entries, hist), active), out))| {
+                    let mut acc = Acc::default();
+                    for (a, &[i, w]) in entries.iter().enumerate() {
+                        match ctx.wall(i as usize, w as usize, &mut hist[a]) {
+                            Some((f, t, delta)) => {
+                                active[a] = true;
+                                out[a] = (f, t);
+                                acc.add(delta, 0.0, c * FORCE_CHUNK + a);
+                            }
+                            None => active[a] = false,
+                        }
+                    }
+                    acc
+                })
+                .reduce(Acc::default, Acc::join);
+            let (pb, wb) = (&self.pair_buf, &self.wall_buf);
+            let (pl, wl) = (&*pl, &*wl);
+            let mass = &ctx.p.mass;
+            force
+                .par_chunks_mut(integrate::CHUNK)
+                .zip(torque.par_chunks_mut(integrate::CHUNK))
+                .enumerate()
+                .for_each(|(c, (f, t))| {
+                    let base = c * integrate::CHUNK;
+                    for a in 0..f.len() {
+                        let q = base + a;
+                        let mut fs = Vec3::ZERO;
+                        let mut ts = Vec3::ZERO;
+                        for &e in &pl.incid[pl.incid_start[q] as usize..pl.incid_start[q + 1] as usize] {
+                            let k = (e >> 1) as usize;
+                            if !pl.active[k] {
+                                continue;
+                            }
+                            let s = &pb[k];
+                            if e & 1 == 0 {
+                                fs += s.force;
+                                ts += s.torque_i;
+                            } else {
+                                fs -= s.force;
+                                ts += s.torque_j;
+                            }
+                        }
+                        let walls = wl.start[q] as usize..wl.start[q + 1] as usize;
+                        for (c, &on) in wb[walls.clone()].iter().zip(&wl.active[walls]) {
+                            if on {
+                                fs += c.0;
+                                ts += c.1;
+                            }
+                        }
+                        f[a] = fs + mass[q] * g;
+                        t[a] = ts;
+                    }
+                });
+            (pacc, wacc)
+        };
+        self.particles.force = force;
+        self.particles.torque = torque;
+        self.stats = StepStats {
+            contacts: pacc.n + wacc.n,
+            max_overlap: Real::max(pacc.max_delta, wacc.max_delta),
+        };
+        self.candidate_checks += (self.pairs.pairs.len() + self.wall_list.entries.len()) as u64;
+        self.contact_evals += (pacc.n + wacc.n) as u64;
+        if pacc.worst > RUNAWAY_OVERLAP {
+            let [i, j] = self.pairs.pairs[pacc.worst_k];
             let ids = vec![self.particles.id[i as usize], self.particles.id[j as usize]];
             self.flag(
                 ids,
                 format!(
                     "runaway overlap: {:.3} of the smaller radius (the time step is too large or the \
                      particles were placed inside each other)",
-                    worst
+                    pacc.worst
                 ),
             );
         }
@@ -455,6 +463,237 @@ impl Simulation {
         }
         out.sort_by_key(|a| (a.0, a.1));
         out
+    }
+}
+
+/// Contact counts of one force evaluation, combined in chunk order.
+#[derive(Clone, Copy, Debug)]
+struct Acc {
+    n: usize,
+    max_delta: Real,
+    /// Worst overlap ratio δ / r_min and its contact index (the lowest index on ties).
+    worst: Real,
+    worst_k: usize,
+}
+
+impl Default for Acc {
+    fn default() -> Self {
+        Acc {
+            n: 0,
+            max_delta: 0.0,
+            worst: 0.0,
+            worst_k: usize::MAX,
+        }
+    }
+}
+
+impl Acc {
+    #[inline]
+    fn add(&mut self, delta: Real, ratio: Real, k: usize) {
+        self.n += 1;
+        self.max_delta = Real::max(self.max_delta, delta);
+        if ratio > self.worst {
+            self.worst = ratio;
+            self.worst_k = k;
+        }
+    }
+
+    fn join(a: Acc, b: Acc) -> Acc {
+        let (worst, worst_k) = if b.worst > a.worst || (b.worst == a.worst && b.worst_k < a.worst_k) {
+            (b.worst, b.worst_k)
+        } else {
+            (a.worst, a.worst_k)
+        };
+        Acc {
+            n: a.n + b.n,
+            max_delta: Real::max(a.max_delta, b.max_delta),
+            worst,
+            worst_k,
+        }
+    }
+}
+
+/// What a contact evaluation reads (the particle forces and torques are not in `p`: they are
+/// taken out while being written).
+struct ForceCtx<'a> {
+    p: &'a Particles,
+    shapes: &'a [Shape],
+    table: &'a PairTable,
+    opt: ContactOptions,
+    walls: &'a [Wall],
+    dt: Real,
+    update: bool,
+    /// Sphere pairs go through the batched kernel (no rolling resistance in the run).
+    lanes: bool,
+}
+
+/// A run of the pair list (`base` is the index of its first pair) with its scratch space.
+struct PairChunk<'a> {
+    base: usize,
+    pairs: &'a [[u32; 2]],
+    consts: &'a [PairConst],
+    hist: &'a mut [History],
+    touched: &'a mut [bool],
+    active: &'a mut [bool],
+    cand: &'a mut [u32],
+}
+
+impl ForceCtx<'_> {
+    /// Every pair of the chunk: flags, histories, and `sink(local index, [i, j], force)` for each
+    /// contact in ascending order. Returns the chunk's counts.
+    #[inline(always)]
+    fn pairs(&self, ch: PairChunk, mut sink: impl FnMut(usize, [usize; 2], PairForce)) -> Acc {
+        let p = self.p;
+        // Which listed pairs overlap, without branches, so that the contact loop below has no
+        // unpredictable branch between one contact and the next.
+        let mut m = 0;
+        for (k, (&[i, j], c)) in ch.pairs.iter().zip(ch.consts).enumerate() {
+            let rsq = (p.pos[i as usize] - p.pos[j as usize]).length_squared();
+            ch.cand[m] = k as u32;
+            m += (rsq < c.cut_sq) as usize;
+        }
+        ch.active.fill(false);
+        let mut acc = Acc::default();
+        let cand = &ch.cand[..m];
+        if self.lanes {
+            use crate::contact::hertz_mindlin_lanes::{self as hl, Batch, LANES};
+            // every lane of every field is written for each group: one batch serves them all
+            let mut b = Batch::default();
+            for group in cand.chunks(LANES) {
+                for l in 0..LANES {
+                    // unused lanes repeat the first contact (finite inputs; results dropped)
+                    let k = group[if l < group.len() { l } else { 0 }] as usize;
+                    let [i, j] = ch.pairs[k];
+                    let (i, j) = (i as usize, j as usize);
+                    let dx = p.pos[i] - p.pos[j];
+                    b.dx.set(l, dx);
+                    b.rsq.0[l] = dx.length_squared();
+                    b.ri.0[l] = p.radius[i];
+                    b.rj.0[l] = p.radius[j];
+                    b.vi.set(l, p.vel[i]);
+                    b.vj.set(l, p.vel[j]);
+                    b.wi.set(l, p.omega[i]);
+                    b.wj.set(l, p.omega[j]);
+                    b.reff.0[l] = ch.consts[k].reff;
+                    b.meff.0[l] = ch.consts[k].meff;
+                    b.set_params(l, self.table.get(p.material[i] as usize, p.material[j] as usize));
+                    b.shear.set(l, ch.hist[k].shear);
+                }
+                let out = hl::pair_force(&self.opt, &mut b, self.dt, self.update);
+                for (l, &k) in group.iter().enumerate() {
+                    let k = k as usize;
+                    let [i, j] = ch.pairs[k];
+                    let (i, j) = (i as usize, j as usize);
+                    ch.hist[k].shear = b.shear.get(l);
+                    ch.touched[k] = true;
+                    ch.active[k] = true;
+                    let f = PairForce {
+                        force: out.force.get(l),
+                        torque_i: out.torque_i.get(l),
+                        torque_j: out.torque_j.get(l),
+                    };
+                    sink(k, [i, j], f);
+                    let delta = out.delta.0[l];
+                    acc.add(delta, delta / p.radius[i].min(p.radius[j]), ch.base + k);
+                }
+            }
+            return acc;
+        }
+        for &k in cand {
+            let k = k as usize;
+            let [i, j] = ch.pairs[k];
+            let (i, j) = (i as usize, j as usize);
+            if let Some((f, delta)) = self.pair(i, j, &ch.consts[k], &mut ch.hist[k]) {
+                ch.touched[k] = true;
+                ch.active[k] = true;
+                sink(k, [i, j], f);
+                acc.add(delta, delta / p.radius[i].min(p.radius[j]), ch.base + k);
+            }
+        }
+        acc
+    }
+
+    /// One listed pair: `Some((force, δ))` in contact, `None` out of touch (a mesh pair's
+    /// history ends with the contact; a sphere pair keeps its stale history, §5.2).
+    #[inline(always)]
+    fn pair(&self, i: usize, j: usize, c: &PairConst, hist: &mut History) -> Option<(PairForce, Real)> {
+        let p = self.p;
+        let dx = p.pos[i] - p.pos[j];
+        let rsq = dx.length_squared();
+        if rsq >= c.cut_sq {
+            return None;
+        }
+        if p.rigid[i] {
+            // both are mesh bodies (the lists hold no mixed pairs)
+            let r = mesh_pair(p, self.shapes, self.table, &self.opt, i, j, hist, self.dt, self.update);
+            if r.is_none() {
+                *hist = History::default();
+            }
+            return r;
+        }
+        let bi = sphere_sphere::SphereBody {
+            r: p.radius[i],
+            m: p.mass[i],
+            v: p.vel[i],
+            w: p.omega[i],
+        };
+        let bj = sphere_sphere::SphereBody {
+            r: p.radius[j],
+            m: p.mass[j],
+            v: p.vel[j],
+            w: p.omega[j],
+        };
+        let kin = sphere_sphere::kinematics_with(dx, rsq, &bi, &bj, c.reff, c.meff);
+        let par = self.table.get(p.material[i] as usize, p.material[j] as usize);
+        let w_rel = p.omega[i] - p.omega[j];
+        let f = hertz_mindlin::pair_force(par, &self.opt, &kin, w_rel, hist, self.dt, self.update);
+        Some((f, kin.delta))
+    }
+
+    /// One wall entry: `Some((force, torque, δ))` in contact; `None` ends its history (§7.2).
+    #[inline(always)]
+    fn wall(&self, i: usize, w: usize, hist: &mut History) -> Option<(Vec3, Vec3, Real)> {
+        let p = self.p;
+        let Wall::Plane {
+            point,
+            normal,
+            material,
+        } = &self.walls[w];
+        let r = if p.rigid[i] {
+            mesh_wall(
+                p,
+                self.shapes,
+                self.table,
+                &self.opt,
+                i,
+                *point,
+                *normal,
+                *material,
+                hist,
+                self.dt,
+                self.update,
+            )
+        } else {
+            sphere_plane::kinematics(
+                p.pos[i],
+                p.radius[i],
+                p.mass[i],
+                p.vel[i],
+                p.omega[i],
+                *point,
+                *normal,
+                Vec3::ZERO,
+            )
+            .map(|(kin, roll)| {
+                let par = self.table.get(p.material[i] as usize, *material as usize);
+                let (f, t) = hertz_mindlin::wall_force(par, &self.opt, &kin, roll, hist, self.dt, self.update);
+                (f, t, kin.delta)
+            })
+        };
+        if r.is_none() {
+            *hist = History::default();
+        }
+        r
     }
 }
 

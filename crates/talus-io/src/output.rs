@@ -314,6 +314,8 @@ impl Output {
             "version": env!("CARGO_PKG_VERSION"),
             "particle_steps": sim.particle_steps,
             "neighbor_rebuilds": sim.rebuilds,
+            "candidate_checks": sim.candidate_checks,
+            "contact_evaluations": sim.contact_evals,
             "stage_seconds": {
                 "integrate": t.integrate.as_secs_f64(),
                 "neighbor": t.neighbor.as_secs_f64(),

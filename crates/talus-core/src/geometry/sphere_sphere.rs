@@ -20,6 +20,31 @@ pub struct SphereBody {
 /// checked by the caller (the strict contact test of §5.2).
 #[inline]
 pub fn kinematics(dx: Vec3, rsq: Real, i: &SphereBody, j: &SphereBody) -> SurfaceKinematics {
+    kinematics_with(dx, rsq, i, j, effective_radius(i.r, j.r), effective_mass(i.m, j.m))
+}
+
+/// R* = r_i r_j / (r_i + r_j), in LIGGGHTS's order (a per-pair constant).
+#[inline]
+pub fn effective_radius(ri: Real, rj: Real) -> Real {
+    ri * rj / (ri + rj)
+}
+
+/// m* = m_i m_j / (m_i + m_j), in LIGGGHTS's order (a per-pair constant).
+#[inline]
+pub fn effective_mass(mi: Real, mj: Real) -> Real {
+    mi * mj / (mi + mj)
+}
+
+/// [`kinematics`] with the pair's R* and m* precomputed (the same bits).
+#[inline]
+pub fn kinematics_with(
+    dx: Vec3,
+    rsq: Real,
+    i: &SphereBody,
+    j: &SphereBody,
+    reff: Real,
+    meff: Real,
+) -> SurfaceKinematics {
     let r = rsq.sqrt();
     let rinv = 1.0 / r;
     let n = dx * rinv;
@@ -37,8 +62,8 @@ pub fn kinematics(dx: Vec3, rsq: Real, i: &SphereBody, j: &SphereBody) -> Surfac
         delta,
         vn,
         vtr,
-        reff: i.r * j.r / (i.r + j.r),
-        meff: i.m * j.m / (i.m + j.m),
+        reff,
+        meff,
         arm_i,
         arm_j,
     }

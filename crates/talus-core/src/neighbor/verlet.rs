@@ -8,9 +8,10 @@
 
 use super::{CellGrid, IntMap};
 use crate::contact::History;
+use crate::geometry::sphere_sphere::{effective_mass, effective_radius};
 use crate::particles::Particles;
 use crate::wall::Wall;
-use crate::{Real, Vec3};
+use crate::Real;
 use rayon::prelude::*;
 
 /// Minimum items per parallel task: below this, threads cost more than they save.
@@ -22,14 +23,30 @@ pub const PAR_MIN: usize = 256;
 pub struct PairList {
     /// Storage indices (i, j), i < j; i's pairs are contiguous.
     pub pairs: Vec<[u32; 2]>,
+    /// Per-pair constants, computed at the build.
+    pub consts: Vec<PairConst>,
     /// History of each pair, oriented as stored (i is body i).
     pub hist: Vec<History>,
     /// Touched (in contact) at some force evaluation since the last rebuild.
     pub touched: Vec<bool>,
+    /// In contact at the latest force evaluation (its force slot is valid).
+    pub active: Vec<bool>,
     /// `incid_start[p]..incid_start[p+1]` indexes `incid` for particle p.
     pub incid_start: Vec<u32>,
     /// Pair index × 2, plus 1 when the particle is the pair's j.
     pub incid: Vec<u32>,
+}
+
+/// What does not change while a pair is listed (evaluated as the contact law would, so the
+/// same bits).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PairConst {
+    /// Contact when |x_i − x_j|² < (r_i + r_j)².
+    pub cut_sq: Real,
+    /// Effective radius R*.
+    pub reff: Real,
+    /// Effective mass m*.
+    pub meff: Real,
 }
 
 /// Sphere–wall candidates: every particle within `r + skin` of a wall at the last rebuild.
@@ -109,8 +126,20 @@ impl PairList {
         // The 27-cell scan visits j in cell order; sort each i's run by j so the list does not
         // depend on how the grid happened to be laid out.
         self.pairs.par_sort_unstable();
+        self.consts.clear();
+        self.consts.extend(self.pairs.iter().map(|&[i, j]| {
+            let (i, j) = (i as usize, j as usize);
+            let rsum = p.radius[i] + p.radius[j];
+            PairConst {
+                cut_sq: rsum * rsum,
+                reff: effective_radius(p.radius[i], p.radius[j]),
+                meff: effective_mass(p.mass[i], p.mass[j]),
+            }
+        }));
         self.hist.clear();
         self.touched.clear();
+        self.active.clear();
+        self.active.resize(self.pairs.len(), false);
         for &[i, j] in &self.pairs {
             let (a, b) = (p.id[i as usize], p.id[j as usize]);
             let h = if a < b {
@@ -174,13 +203,4 @@ impl WallList {
             self.start.push(self.entries.len() as u32);
         }
     }
-}
-
-/// Largest squared displacement since `hold` (the rebuild test uses all particles, §5.1).
-pub fn max_displacement_sq(pos: &[Vec3], hold: &[Vec3]) -> Real {
-    pos.par_iter()
-        .with_min_len(4 * PAR_MIN)
-        .zip(hold.par_iter())
-        .map(|(a, b)| a.distance_squared(*b))
-        .reduce(|| 0.0, Real::max)
 }

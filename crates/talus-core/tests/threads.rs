@@ -1,0 +1,129 @@
+//! One thread and several give the same bits. The scenes are large enough that every loop of
+//! the step takes its parallel form on a multi-thread pool (more pairs than a force chunk, more
+//! particles than an integration chunk), so this compares the serial scatter with the parallel
+//! slots-and-gather, and the batched sphere kernel (no rolling resistance) as well as the scalar
+//! one (with EPSD2).
+
+use talus_core::contact::ContactOptions;
+use talus_core::material::{Interaction, Material, PairTable};
+use talus_core::particles::{ParticleInit, Particles};
+use talus_core::rng::Rng;
+use talus_core::wall::Wall;
+use talus_core::{Quat, SimConfig, Simulation, Vec3};
+
+/// A jittered lattice of 9 000 spheres of two sizes and materials, spaced so that most
+/// neighbours overlap slightly, with random velocities and spins, in a box of planes.
+fn scene(rolling: f64) -> Simulation {
+    let mats = vec![
+        Material {
+            name: "glass".into(),
+            density: 2500.0,
+            youngs_modulus: 5e7,
+            poisson_ratio: 0.25,
+        },
+        Material {
+            name: "steel".into(),
+            density: 7800.0,
+            youngs_modulus: 2e8,
+            poisson_ratio: 0.3,
+        },
+    ];
+    let table = PairTable::new(&mats, |a, b| Interaction {
+        restitution: if a == b { 0.5 } else { 0.3 },
+        friction: 0.4,
+        rolling_friction: rolling,
+    });
+    let mut rng = Rng::new(11);
+    let mut u = |a: f64, b: f64| a + (b - a) * rng.uniform();
+    let mut p = Particles::default();
+    let (nx, ny, nz) = (30, 15, 20);
+    let h = 0.0099; // lattice spacing against diameters up to 0.01
+    let mut id = 0;
+    for ix in 0..nx {
+        for iy in 0..ny {
+            for iz in 0..nz {
+                id += 1;
+                let small = u(0.0, 1.0) < 0.3;
+                p.push(&ParticleInit {
+                    id: 1000 + 7 * id, // ids unrelated to storage order
+                    pos: Vec3::new(
+                        (ix as f64 + 0.5) * h + u(-1e-5, 1e-5),
+                        (iy as f64 + 0.5) * h + u(-1e-5, 1e-5),
+                        (iz as f64 + 0.5) * h + u(-1e-5, 1e-5),
+                    ),
+                    vel: Vec3::new(u(-0.5, 0.5), u(-0.5, 0.5), u(-0.5, 0.5)),
+                    omega: Vec3::new(u(-20.0, 20.0), u(-20.0, 20.0), u(-20.0, 20.0)),
+                    orient: Quat::IDENTITY,
+                    radius: if small { 0.0047 } else { 0.005 },
+                    density: if small { 7800.0 } else { 2500.0 },
+                    material: small as u32,
+                    shape: 0,
+                    fixed: iy == 0 && ix % 3 == 0,
+                });
+            }
+        }
+    }
+    let plane = |point: Vec3, normal: Vec3| Wall::Plane {
+        point,
+        normal,
+        material: 1,
+    };
+    let walls = vec![
+        plane(Vec3::ZERO, Vec3::Y),
+        plane(Vec3::ZERO, Vec3::X),
+        plane(Vec3::new(nx as f64 * h, 0.0, 0.0), -Vec3::X),
+        plane(Vec3::ZERO, Vec3::Z),
+        plane(Vec3::new(0.0, 0.0, nz as f64 * h), -Vec3::Z),
+    ];
+    let cfg = SimConfig {
+        dt: 2e-6,
+        gravity: Vec3::new(0.0, -9.81, 0.0),
+        skin: 0.0003,
+        domain: None,
+        contact: ContactOptions::default(),
+        sort_every: 50,
+    };
+    Simulation::new(cfg, mats, table, p, walls)
+}
+
+/// Every particle's state as bits, in id order.
+fn state(sim: &Simulation) -> Vec<(u64, [u64; 9])> {
+    let p = &sim.particles;
+    let mut rows: Vec<_> = (0..p.len())
+        .map(|i| {
+            let (x, v, w) = (p.pos[i], p.vel[i], p.omega[i]);
+            (p.id[i], [x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z].map(f64::to_bits))
+        })
+        .collect();
+    rows.sort_by_key(|r| r.0);
+    rows
+}
+
+fn run(threads: usize, rolling: f64) -> (Vec<(u64, [u64; 9])>, u64, usize) {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    pool.install(|| {
+        let mut sim = scene(rolling);
+        for _ in 0..400 {
+            sim.step();
+        }
+        assert!(sim.instability.is_none());
+        (state(&sim), sim.rebuilds, sim.stats().contacts)
+    })
+}
+
+#[test]
+fn one_and_two_threads_agree_bit_for_bit() {
+    for rolling in [0.0, 0.05] {
+        let (a, ra, ca) = run(1, rolling);
+        let (b, rb, cb) = run(2, rolling);
+        // the scene must exercise what it claims: contacts by the thousand, rebuilds and sorts
+        assert!(ca > 10_000, "only {ca} contacts");
+        assert!(ra >= 3, "only {ra} rebuilds");
+        assert_eq!((ra, ca), (rb, cb));
+        let diff = a.iter().zip(&b).filter(|(x, y)| x != y).count();
+        assert_eq!(
+            diff, 0,
+            "rolling {rolling}: {diff} particles differ between 1 and 2 threads"
+        );
+    }
+}

@@ -18,7 +18,7 @@ use crate::geometry::{mesh_mesh, mesh_plane, sphere_plane, sphere_sphere};
 use crate::integrate;
 use crate::material::{Material, PairTable};
 use crate::math::Aabb;
-use crate::neighbor::verlet::{PairConst, SavedHistory};
+use crate::neighbor::verlet::{PairConst, SavedHistory, BLOCK};
 use crate::neighbor::{CellGrid, PairList, WallList};
 use crate::par;
 use crate::particles::Particles;
@@ -77,9 +77,6 @@ pub struct StageTimers {
     pub forces: Duration,
 }
 
-/// Pair and wall entries per parallel task in the force loops.
-const FORCE_CHUNK: usize = 4096;
-
 /// Overlap beyond this fraction of the smaller radius means the run has blown up.
 pub const RUNAWAY_OVERLAP: Real = 0.5;
 
@@ -124,7 +121,6 @@ pub struct Simulation {
     pair_buf: Vec<PairForce>,
     cand: Vec<u32>,
     lanes: bool,
-    wall_buf: Vec<(Vec3, Vec3)>,
     last_sort: u64,
     kick: integrate::Kick,
     initialized: bool,
@@ -171,7 +167,6 @@ impl Simulation {
             pair_buf: Vec::new(),
             cand: Vec::new(),
             lanes: false,
-            wall_buf: Vec::new(),
             last_sort: 0,
             kick: integrate::Kick::default(),
             initialized: false,
@@ -269,14 +264,22 @@ impl Simulation {
         self.rebuilds += 1;
     }
 
-    /// Step 3 of §4.2: contact forces, their sum per particle in a fixed order (a particle's
-    /// pairs by pair index, then its walls), then gravity (the post_force order of the reference
-    /// decks). On one thread the forces are added to the particles as they are computed; on
-    /// several, every contact writes its own slot and one gather per particle adds the slots in
-    /// the same order — the same operations in the same order, so the same bits either way.
+    /// Step 3 of §4.2: contact forces summed per particle, then gravity.
+    ///
+    /// Particles are taken in fixed blocks of [`BLOCK`] (storage order, i.e. cell order). Pass 1
+    /// (one task per block, in parallel): the block's pairs (those whose i is in the block) in
+    /// list order, adding each contact's force to its particles in the block and leaving it in
+    /// the pair's slot when j lies in a later block; then the block's wall contacts, then
+    /// gravity. Pass 2 (per block, in parallel): each particle adds the slots of its cross-block
+    /// pairs in list order. Every particle's sum is thus taken in one fixed order whatever the
+    /// number of threads — the same bits on 1 and N threads — and within a block it is the
+    /// order of the pair list, as LIGGGHTS adds a half list.
     fn compute_forces(&mut self, update: bool) {
         let mut force = std::mem::take(&mut self.particles.force);
         let mut torque = std::mem::take(&mut self.particles.torque);
+        // the accumulators start at zero: cleared by the drift that used them (or never
+        // written before the first evaluation)
+        debug_assert!(force.iter().chain(&torque).all(|f| *f == Vec3::ZERO));
         let ctx = ForceCtx {
             p: &self.particles,
             shapes: &self.shapes,
@@ -286,139 +289,68 @@ impl Simulation {
             dt: self.config.dt,
             update,
             lanes: self.lanes,
+            gravity: self.gravity_acc,
         };
-        let g = self.gravity_acc;
         let pl = &mut self.pairs;
         let wl = &mut self.wall_list;
         let n = force.len();
-        let serial = par::serial(pl.pairs.len().max(wl.entries.len()).max(n), FORCE_CHUNK);
-        let (pacc, wacc) = if serial {
-            // the accumulators start at zero: cleared by the drift that used them (or never
-            // written before the first evaluation)
-            debug_assert!(force.iter().chain(&torque).all(|f| *f == Vec3::ZERO));
-            self.cand.resize(pl.pairs.len(), 0);
-            let chunk = PairChunk {
-                base: 0,
-                pairs: &pl.pairs,
-                consts: &pl.consts,
-                hist: &mut pl.hist,
-                touched: &mut pl.touched,
-                active: &mut pl.active,
-                cand: &mut self.cand,
-            };
-            let pacc = ctx.pairs(chunk, |k, [i, j], c| {
-                force[i] += c.force;
-                torque[i] += c.torque_i;
-                force[j] -= c.force;
-                torque[j] += c.torque_j;
-                let _ = k;
-            });
-            let mut wacc = Acc::default();
-            for (k, &[i, w]) in wl.entries.iter().enumerate() {
-                let i = i as usize;
-                match ctx.wall(i, w as usize, &mut wl.hist[k]) {
-                    Some((f, t, delta)) => {
-                        wl.active[k] = true;
-                        force[i] += f;
-                        torque[i] += t;
-                        wacc.add(delta, 0.0, k);
-                    }
-                    None => wl.active[k] = false,
-                }
-            }
-            for (f, &m) in force.iter_mut().zip(&ctx.p.mass) {
-                *f += m * g;
-            }
-            (pacc, wacc)
-        } else {
-            self.pair_buf.resize(pl.pairs.len(), PairForce::default());
-            self.wall_buf.resize(wl.entries.len(), (Vec3::ZERO, Vec3::ZERO));
-            self.cand.resize(pl.pairs.len(), 0);
-            let pacc = pl
-                .pairs
-                .par_chunks(FORCE_CHUNK)
-                .zip(pl.hist.par_chunks_mut(FORCE_CHUNK))
-                .zip(pl.touched.par_chunks_mut(FORCE_CHUNK))
-                .zip(pl.active.par_chunks_mut(FORCE_CHUNK))
-                .zip(self.pair_buf.par_chunks_mut(FORCE_CHUNK))
-                .zip(pl.consts.par_chunks(FORCE_CHUNK))
-                .zip(self.cand.par_chunks_mut(FORCE_CHUNK))
-                .enumerate()
-                .map(|(c, ((((((pairs, hist), touched), active), out), consts), cand))| {
-                    let chunk = PairChunk {
-                        base: c * FORCE_CHUNK,
-                        pairs,
-                        consts,
-                        hist,
-                        touched,
-                        active,
-                        cand,
-                    };
-                    ctx.pairs(chunk, |a, _, f| out[a] = f)
-                })
-                .reduce(Acc::default, Acc::join);
-            let wacc = wl
-                .entries
-                .par_chunks(FORCE_CHUNK)
-                .zip(wl.hist.par_chunks_mut(FORCE_CHUNK))
-                .zip(wl.active.par_chunks_mut(FORCE_CHUNK))
-                .zip(self.wall_buf.par_chunks_mut(FORCE_CHUNK))
-                .enumerate()
-                .map(|(c, (((entries, hist), active), out))| {
-                    let mut acc = Acc::default();
-                    for (a, &[i, w]) in entries.iter().enumerate() {
-                        match ctx.wall(i as usize, w as usize, &mut hist[a]) {
-                            Some((f, t, delta)) => {
-                                active[a] = true;
-                                out[a] = (f, t);
-                                acc.add(delta, 0.0, c * FORCE_CHUNK + a);
-                            }
-                            None => active[a] = false,
-                        }
-                    }
-                    acc
-                })
-                .reduce(Acc::default, Acc::join);
-            let (pb, wb) = (&self.pair_buf, &self.wall_buf);
-            let (pl, wl) = (&*pl, &*wl);
-            let mass = &ctx.p.mass;
-            force
-                .par_chunks_mut(integrate::CHUNK)
-                .zip(torque.par_chunks_mut(integrate::CHUNK))
-                .enumerate()
-                .for_each(|(c, (f, t))| {
-                    let base = c * integrate::CHUNK;
-                    for a in 0..f.len() {
-                        let q = base + a;
-                        let mut fs = Vec3::ZERO;
-                        let mut ts = Vec3::ZERO;
-                        for &e in &pl.incid[pl.incid_start[q] as usize..pl.incid_start[q + 1] as usize] {
-                            let k = (e >> 1) as usize;
-                            if !pl.active[k] {
-                                continue;
-                            }
-                            let s = &pb[k];
-                            if e & 1 == 0 {
-                                fs += s.force;
-                                ts += s.torque_i;
-                            } else {
-                                fs -= s.force;
-                                ts += s.torque_j;
-                            }
-                        }
-                        let walls = wl.start[q] as usize..wl.start[q + 1] as usize;
-                        for (c, &on) in wb[walls.clone()].iter().zip(&wl.active[walls]) {
-                            if on {
-                                fs += c.0;
-                                ts += c.1;
-                            }
-                        }
-                        f[a] = fs + mass[q] * g;
-                        t[a] = ts;
-                    }
-                });
-            (pacc, wacc)
+        self.pair_buf.resize(pl.pairs.len(), PairForce::default());
+        self.cand.resize(pl.pairs.len(), 0);
+        let lists = Lists {
+            pairs: &pl.pairs,
+            consts: &pl.consts,
+            block_start: &pl.block_start,
+            walls: &wl.entries,
+            wall_start: &wl.start,
         };
+        let data = BlockData {
+            force: &mut force,
+            torque: &mut torque,
+            hist: &mut pl.hist,
+            touched: &mut pl.touched,
+            active: &mut pl.active,
+            cand: &mut self.cand,
+            slot: &mut self.pair_buf,
+            wall_hist: &mut wl.hist,
+            wall_active: &mut wl.active,
+        };
+        let nb = n.div_ceil(BLOCK);
+        let parallel = !par::serial(n, BLOCK);
+        let (pacc, wacc) = if nb == 0 {
+            (Acc::default(), Acc::default())
+        } else {
+            ctx.blocks(0, nb, data, &lists, parallel)
+        };
+        // pass 2: cross-block contributions
+        if !pl.cross.is_empty() {
+            let (slot, active) = (&self.pair_buf, &pl.active);
+            let (cross, cross_start) = (&pl.cross, &pl.cross_start);
+            let add = |(b, (f, t)): (usize, (&mut [Vec3], &mut [Vec3]))| {
+                for a in 0..f.len() {
+                    let q = b * BLOCK + a;
+                    for &k in &cross[cross_start[q] as usize..cross_start[q + 1] as usize] {
+                        let k = k as usize;
+                        if active[k] {
+                            f[a] -= slot[k].force;
+                            t[a] += slot[k].torque_j;
+                        }
+                    }
+                }
+            };
+            if parallel {
+                force
+                    .par_chunks_mut(BLOCK)
+                    .zip(torque.par_chunks_mut(BLOCK))
+                    .enumerate()
+                    .for_each(add);
+            } else {
+                force
+                    .chunks_mut(BLOCK)
+                    .zip(torque.chunks_mut(BLOCK))
+                    .enumerate()
+                    .for_each(add);
+            }
+        }
         self.particles.force = force;
         self.particles.torque = torque;
         self.stats = StepStats {
@@ -513,6 +445,68 @@ impl Acc {
     }
 }
 
+/// The lists the force stage reads.
+struct Lists<'a> {
+    pairs: &'a [[u32; 2]],
+    consts: &'a [PairConst],
+    block_start: &'a [u32],
+    walls: &'a [[u32; 2]],
+    wall_start: &'a [u32],
+}
+
+/// What the force stage writes, for a run of whole blocks (each slice starts at the run's
+/// first particle, pair or wall entry).
+struct BlockData<'a> {
+    force: &'a mut [Vec3],
+    torque: &'a mut [Vec3],
+    hist: &'a mut [History],
+    touched: &'a mut [bool],
+    active: &'a mut [bool],
+    cand: &'a mut [u32],
+    slot: &'a mut [PairForce],
+    wall_hist: &'a mut [History],
+    wall_active: &'a mut [bool],
+}
+
+impl<'a> BlockData<'a> {
+    /// Splits after `np` particles, `nk` pairs and `nw` wall entries.
+    fn split(self, np: usize, nk: usize, nw: usize) -> (BlockData<'a>, BlockData<'a>) {
+        let (f0, f1) = self.force.split_at_mut(np);
+        let (t0, t1) = self.torque.split_at_mut(np);
+        let (h0, h1) = self.hist.split_at_mut(nk);
+        let (u0, u1) = self.touched.split_at_mut(nk);
+        let (a0, a1) = self.active.split_at_mut(nk);
+        let (c0, c1) = self.cand.split_at_mut(nk);
+        let (s0, s1) = self.slot.split_at_mut(nk);
+        let (wh0, wh1) = self.wall_hist.split_at_mut(nw);
+        let (wa0, wa1) = self.wall_active.split_at_mut(nw);
+        (
+            BlockData {
+                force: f0,
+                torque: t0,
+                hist: h0,
+                touched: u0,
+                active: a0,
+                cand: c0,
+                slot: s0,
+                wall_hist: wh0,
+                wall_active: wa0,
+            },
+            BlockData {
+                force: f1,
+                torque: t1,
+                hist: h1,
+                touched: u1,
+                active: a1,
+                cand: c1,
+                slot: s1,
+                wall_hist: wh1,
+                wall_active: wa1,
+            },
+        )
+    }
+}
+
 /// What a contact evaluation reads (the particle forces and torques are not in `p`: they are
 /// taken out while being written).
 struct ForceCtx<'a> {
@@ -525,6 +519,7 @@ struct ForceCtx<'a> {
     update: bool,
     /// Sphere pairs go through the batched kernel (no rolling resistance in the run).
     lanes: bool,
+    gravity: Vec3,
 }
 
 /// A run of the pair list (`base` is the index of its first pair) with its scratch space.
@@ -539,6 +534,83 @@ struct PairChunk<'a> {
 }
 
 impl ForceCtx<'_> {
+    /// Pass 1 of the force stage for blocks `b0..b1` (`d` starts at block b0), halving the run
+    /// with `rayon::join` when `parallel`. Returns (pair counts, wall counts).
+    fn blocks(&self, b0: usize, b1: usize, d: BlockData, l: &Lists, parallel: bool) -> (Acc, Acc) {
+        if b1 - b0 == 1 {
+            return self.block(b0, d, l);
+        }
+        let mid = (b0 + b1) / 2;
+        let np = (mid - b0) * BLOCK;
+        let nk = (l.block_start[mid] - l.block_start[b0]) as usize;
+        let nw = (l.wall_start[mid * BLOCK] - l.wall_start[b0 * BLOCK]) as usize;
+        let (lo, hi) = d.split(np, nk, nw);
+        let (a, b) = if parallel {
+            rayon::join(
+                || self.blocks(b0, mid, lo, l, true),
+                || self.blocks(mid, b1, hi, l, true),
+            )
+        } else {
+            (self.blocks(b0, mid, lo, l, false), self.blocks(mid, b1, hi, l, false))
+        };
+        (Acc::join(a.0, b.0), Acc::join(a.1, b.1))
+    }
+
+    /// Pass 1 for one block: its pairs, its wall contacts, gravity.
+    fn block(&self, b: usize, d: BlockData, l: &Lists) -> (Acc, Acc) {
+        let n = self.p.len();
+        let (base, end) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
+        let (k0, k1) = (l.block_start[b] as usize, l.block_start[b + 1] as usize);
+        let BlockData {
+            force,
+            torque,
+            hist,
+            touched,
+            active,
+            cand,
+            slot,
+            wall_hist,
+            wall_active,
+        } = d;
+        let chunk = PairChunk {
+            base: k0,
+            pairs: &l.pairs[k0..k1],
+            consts: &l.consts[k0..k1],
+            hist: &mut hist[..k1 - k0],
+            touched: &mut touched[..k1 - k0],
+            active: &mut active[..k1 - k0],
+            cand: &mut cand[..k1 - k0],
+        };
+        let pacc = self.pairs(chunk, |k, [i, j], c| {
+            force[i - base] += c.force;
+            torque[i - base] += c.torque_i;
+            if j < end {
+                force[j - base] -= c.force;
+                torque[j - base] += c.torque_j;
+            } else {
+                slot[k] = c;
+            }
+        });
+        let (w0, w1) = (l.wall_start[base] as usize, l.wall_start[end] as usize);
+        let mut wacc = Acc::default();
+        for (a, &[i, w]) in l.walls[w0..w1].iter().enumerate() {
+            let i = i as usize;
+            match self.wall(i, w as usize, &mut wall_hist[a]) {
+                Some((f, t, delta)) => {
+                    wall_active[a] = true;
+                    force[i - base] += f;
+                    torque[i - base] += t;
+                    wacc.add(delta, 0.0, w0 + a);
+                }
+                None => wall_active[a] = false,
+            }
+        }
+        for (f, &m) in force[..end - base].iter_mut().zip(&self.p.mass[base..end]) {
+            *f += m * self.gravity;
+        }
+        (pacc, wacc)
+    }
+
     /// Every pair of the chunk: flags, histories, and `sink(local index, [i, j], force)` for each
     /// contact in ascending order. Returns the chunk's counts.
     #[inline(always)]

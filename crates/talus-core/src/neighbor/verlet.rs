@@ -31,11 +31,19 @@ pub struct PairList {
     pub touched: Vec<bool>,
     /// In contact at the latest force evaluation (its force slot is valid).
     pub active: Vec<bool>,
-    /// `incid_start[p]..incid_start[p+1]` indexes `incid` for particle p.
-    pub incid_start: Vec<u32>,
-    /// Pair index × 2, plus 1 when the particle is the pair's j.
-    pub incid: Vec<u32>,
+    /// `block_start[b]..block_start[b+1]`: the pairs whose i lies in particle block b
+    /// (particles `b·BLOCK .. (b+1)·BLOCK`).
+    pub block_start: Vec<u32>,
+    /// `cross_start[q]..cross_start[q+1]` indexes `cross` for particle q.
+    pub cross_start: Vec<u32>,
+    /// The pairs whose j is q and whose i lies in an earlier block, ascending.
+    pub cross: Vec<u32>,
 }
+
+/// Particles per block of the force stage: each block's forces are summed by one task, and
+/// pairs reaching into a later block hand their force over in a second pass (see
+/// `Simulation::compute_forces`). Fixed, so results do not depend on the thread count.
+pub const BLOCK: usize = 2048;
 
 /// What does not change while a pair is listed (evaluated as the contact law would, so the
 /// same bits).
@@ -150,24 +158,40 @@ impl PairList {
             self.touched.push(h.is_some());
             self.hist.push(h.unwrap_or_default());
         }
-        // incidence (CSR) for the deterministic gather
-        self.incid_start.clear();
-        self.incid_start.resize(n + 1, 0);
-        for &[i, j] in &self.pairs {
-            self.incid_start[i as usize + 1] += 1;
-            self.incid_start[j as usize + 1] += 1;
+        self.index_blocks(n);
+    }
+
+    /// The per-block pair ranges and the cross-block incidence (pairs are sorted by i).
+    fn index_blocks(&mut self, n: usize) {
+        let nb = n.div_ceil(BLOCK);
+        self.block_start.clear();
+        self.block_start.push(0);
+        let mut k = 0;
+        for b in 0..nb {
+            let end = ((b + 1) * BLOCK) as u32;
+            while k < self.pairs.len() && self.pairs[k][0] < end {
+                k += 1;
+            }
+            self.block_start.push(k as u32);
         }
-        for k in 0..n {
-            self.incid_start[k + 1] += self.incid_start[k];
+        self.cross_start.clear();
+        self.cross_start.resize(n + 1, 0);
+        let crosses = |&[i, j]: &[u32; 2]| i as usize / BLOCK != j as usize / BLOCK;
+        for pair in self.pairs.iter().filter(|p| crosses(p)) {
+            self.cross_start[pair[1] as usize + 1] += 1;
         }
-        let mut fill: Vec<u32> = self.incid_start[..n].to_vec();
-        self.incid.clear();
-        self.incid.resize(2 * self.pairs.len(), 0);
-        for (k, &[i, j]) in self.pairs.iter().enumerate() {
-            self.incid[fill[i as usize] as usize] = 2 * k as u32;
-            fill[i as usize] += 1;
-            self.incid[fill[j as usize] as usize] = 2 * k as u32 + 1;
-            fill[j as usize] += 1;
+        for q in 0..n {
+            self.cross_start[q + 1] += self.cross_start[q];
+        }
+        self.cross.clear();
+        self.cross.resize(self.cross_start[n] as usize, 0);
+        let mut fill: Vec<u32> = self.cross_start[..n].to_vec();
+        for (k, pair) in self.pairs.iter().enumerate() {
+            if crosses(pair) {
+                let j = pair[1] as usize;
+                self.cross[fill[j] as usize] = k as u32;
+                fill[j] += 1;
+            }
         }
     }
 }

@@ -306,7 +306,8 @@ impl Simulation {
         let data = BlockData {
             force: &mut force,
             torque: &mut torque,
-            hist: &mut pl.hist,
+            shear: &mut pl.shear,
+            roll: &mut pl.roll,
             touched: &mut pl.touched,
             active: &mut pl.active,
             cand: &mut self.cand,
@@ -459,7 +460,8 @@ struct Lists<'a> {
 struct BlockData<'a> {
     force: &'a mut [Vec3],
     torque: &'a mut [Vec3],
-    hist: &'a mut [History],
+    shear: &'a mut [Vec3],
+    roll: &'a mut [Vec3],
     touched: &'a mut [bool],
     active: &'a mut [bool],
     cand: &'a mut [u32],
@@ -473,7 +475,8 @@ impl<'a> BlockData<'a> {
     fn split(self, np: usize, nk: usize, nw: usize) -> (BlockData<'a>, BlockData<'a>) {
         let (f0, f1) = self.force.split_at_mut(np);
         let (t0, t1) = self.torque.split_at_mut(np);
-        let (h0, h1) = self.hist.split_at_mut(nk);
+        let (h0, h1) = self.shear.split_at_mut(nk);
+        let (r0, r1) = self.roll.split_at_mut(nk);
         let (u0, u1) = self.touched.split_at_mut(nk);
         let (a0, a1) = self.active.split_at_mut(nk);
         let (c0, c1) = self.cand.split_at_mut(nk);
@@ -484,7 +487,8 @@ impl<'a> BlockData<'a> {
             BlockData {
                 force: f0,
                 torque: t0,
-                hist: h0,
+                shear: h0,
+                roll: r0,
                 touched: u0,
                 active: a0,
                 cand: c0,
@@ -495,7 +499,8 @@ impl<'a> BlockData<'a> {
             BlockData {
                 force: f1,
                 torque: t1,
-                hist: h1,
+                shear: h1,
+                roll: r1,
                 touched: u1,
                 active: a1,
                 cand: c1,
@@ -527,7 +532,8 @@ struct PairChunk<'a> {
     base: usize,
     pairs: &'a [[u32; 2]],
     consts: &'a [PairConst],
-    hist: &'a mut [History],
+    shear: &'a mut [Vec3],
+    roll: &'a mut [Vec3],
     touched: &'a mut [bool],
     active: &'a mut [bool],
     cand: &'a mut [u32],
@@ -564,7 +570,8 @@ impl ForceCtx<'_> {
         let BlockData {
             force,
             torque,
-            hist,
+            shear,
+            roll,
             touched,
             active,
             cand,
@@ -576,7 +583,8 @@ impl ForceCtx<'_> {
             base: k0,
             pairs: &l.pairs[k0..k1],
             consts: &l.consts[k0..k1],
-            hist: &mut hist[..k1 - k0],
+            shear: &mut shear[..k1 - k0],
+            roll: &mut roll[..k1 - k0],
             touched: &mut touched[..k1 - k0],
             active: &mut active[..k1 - k0],
             cand: &mut cand[..k1 - k0],
@@ -649,14 +657,14 @@ impl ForceCtx<'_> {
                     b.reff.0[l] = ch.consts[k].reff;
                     b.meff.0[l] = ch.consts[k].meff;
                     b.set_params(l, self.table.get(p.material[i] as usize, p.material[j] as usize));
-                    b.shear.set(l, ch.hist[k].shear);
+                    b.shear.set(l, ch.shear[k]);
                 }
                 let out = hl::pair_force(&self.opt, &mut b, self.dt, self.update);
                 for (l, &k) in group.iter().enumerate() {
                     let k = k as usize;
                     let [i, j] = ch.pairs[k];
                     let (i, j) = (i as usize, j as usize);
-                    ch.hist[k].shear = b.shear.get(l);
+                    ch.shear[k] = b.shear.get(l);
                     ch.touched[k] = true;
                     ch.active[k] = true;
                     let f = PairForce {
@@ -675,7 +683,14 @@ impl ForceCtx<'_> {
             let k = k as usize;
             let [i, j] = ch.pairs[k];
             let (i, j) = (i as usize, j as usize);
-            if let Some((f, delta)) = self.pair(i, j, &ch.consts[k], &mut ch.hist[k]) {
+            let mut h = History {
+                shear: ch.shear[k],
+                roll: ch.roll[k],
+            };
+            let hit = self.pair(i, j, &ch.consts[k], &mut h);
+            ch.shear[k] = h.shear;
+            ch.roll[k] = h.roll;
+            if let Some((f, delta)) = hit {
                 ch.touched[k] = true;
                 ch.active[k] = true;
                 sink(k, [i, j], f);

@@ -11,7 +11,7 @@ use crate::contact::History;
 use crate::geometry::sphere_sphere::{effective_mass, effective_radius};
 use crate::particles::Particles;
 use crate::wall::Wall;
-use crate::Real;
+use crate::{Real, Vec3};
 use rayon::prelude::*;
 
 /// Minimum items per parallel task: below this, threads cost more than they save.
@@ -25,8 +25,12 @@ pub struct PairList {
     pub pairs: Vec<[u32; 2]>,
     /// Per-pair constants, computed at the build.
     pub consts: Vec<PairConst>,
-    /// History of each pair, oriented as stored (i is body i).
-    pub hist: Vec<History>,
+    /// Tangential history of each pair (`History::shear`), oriented as stored (i is body i).
+    /// Kept apart from the rolling history so that runs without rolling resistance stream half
+    /// the bytes.
+    pub shear: Vec<Vec3>,
+    /// Rolling history of each pair (`History::roll`).
+    pub roll: Vec<Vec3>,
     /// Touched (in contact) at some force evaluation since the last rebuild.
     pub touched: Vec<bool>,
     /// In contact at the latest force evaluation (its force slot is valid).
@@ -90,7 +94,10 @@ impl PairList {
             let rsum = p.radius[i] + p.radius[j];
             if p.pos[i].distance_squared(p.pos[j]) < rsum * rsum {
                 let (a, b) = (p.id[i], p.id[j]);
-                let h = self.hist[k];
+                let h = History {
+                    shear: self.shear[k],
+                    roll: self.roll[k],
+                };
                 if a < b {
                     saved.pairs.insert((a, b), h);
                 } else {
@@ -144,7 +151,8 @@ impl PairList {
                 meff: effective_mass(p.mass[i], p.mass[j]),
             }
         }));
-        self.hist.clear();
+        self.shear.clear();
+        self.roll.clear();
         self.touched.clear();
         self.active.clear();
         self.active.resize(self.pairs.len(), false);
@@ -156,7 +164,9 @@ impl PairList {
                 saved.pairs.get(&(b, a)).map(|h| h.flipped())
             };
             self.touched.push(h.is_some());
-            self.hist.push(h.unwrap_or_default());
+            let h = h.unwrap_or_default();
+            self.shear.push(h.shear);
+            self.roll.push(h.roll);
         }
         self.index_blocks(n);
     }

@@ -298,6 +298,7 @@ impl Simulation {
         self.cand.resize(pl.pairs.len(), 0);
         let lists = Lists {
             pairs: &pl.pairs,
+            cut_sq: &pl.cut_sq,
             consts: &pl.consts,
             block_start: &pl.block_start,
             walls: &wl.entries,
@@ -449,6 +450,7 @@ impl Acc {
 /// The lists the force stage reads.
 struct Lists<'a> {
     pairs: &'a [[u32; 2]],
+    cut_sq: &'a [Real],
     consts: &'a [PairConst],
     block_start: &'a [u32],
     walls: &'a [[u32; 2]],
@@ -531,6 +533,7 @@ struct ForceCtx<'a> {
 struct PairChunk<'a> {
     base: usize,
     pairs: &'a [[u32; 2]],
+    cut_sq: &'a [Real],
     consts: &'a [PairConst],
     shear: &'a mut [Vec3],
     roll: &'a mut [Vec3],
@@ -582,6 +585,7 @@ impl ForceCtx<'_> {
         let chunk = PairChunk {
             base: k0,
             pairs: &l.pairs[k0..k1],
+            cut_sq: &l.cut_sq[k0..k1],
             consts: &l.consts[k0..k1],
             shear: &mut shear[..k1 - k0],
             roll: &mut roll[..k1 - k0],
@@ -627,10 +631,10 @@ impl ForceCtx<'_> {
         // Which listed pairs overlap, without branches, so that the contact loop below has no
         // unpredictable branch between one contact and the next.
         let mut m = 0;
-        for (k, (&[i, j], c)) in ch.pairs.iter().zip(ch.consts).enumerate() {
+        for (k, (&[i, j], &cut_sq)) in ch.pairs.iter().zip(ch.cut_sq).enumerate() {
             let rsq = (p.pos[i as usize] - p.pos[j as usize]).length_squared();
             ch.cand[m] = k as u32;
-            m += (rsq < c.cut_sq) as usize;
+            m += (rsq < cut_sq) as usize;
         }
         ch.active.fill(false);
         let mut acc = Acc::default();
@@ -639,6 +643,13 @@ impl ForceCtx<'_> {
             use crate::contact::hertz_mindlin_lanes::{self as hl, Batch, LANES};
             // every lane of every field is written for each group: one batch serves them all
             let mut b = Batch::default();
+            // one material: the parameters are the same in every lane of every group
+            let single = self.table.len() == 1;
+            if single {
+                for l in 0..LANES {
+                    b.set_params(l, self.table.get(0, 0));
+                }
+            }
             for group in cand.chunks(LANES) {
                 for l in 0..LANES {
                     // unused lanes repeat the first contact (finite inputs; results dropped)
@@ -656,7 +667,9 @@ impl ForceCtx<'_> {
                     b.wj.set(l, p.omega[j]);
                     b.reff.0[l] = ch.consts[k].reff;
                     b.meff.0[l] = ch.consts[k].meff;
-                    b.set_params(l, self.table.get(p.material[i] as usize, p.material[j] as usize));
+                    if !single {
+                        b.set_params(l, self.table.get(p.material[i] as usize, p.material[j] as usize));
+                    }
                     b.shear.set(l, ch.shear[k]);
                 }
                 let out = hl::pair_force(&self.opt, &mut b, self.dt, self.update);
@@ -687,7 +700,7 @@ impl ForceCtx<'_> {
                 shear: ch.shear[k],
                 roll: ch.roll[k],
             };
-            let hit = self.pair(i, j, &ch.consts[k], &mut h);
+            let hit = self.pair(i, j, ch.cut_sq[k], &ch.consts[k], &mut h);
             ch.shear[k] = h.shear;
             ch.roll[k] = h.roll;
             if let Some((f, delta)) = hit {
@@ -703,11 +716,11 @@ impl ForceCtx<'_> {
     /// One listed pair: `Some((force, δ))` in contact, `None` out of touch (a mesh pair's
     /// history ends with the contact; a sphere pair keeps its stale history, §5.2).
     #[inline(always)]
-    fn pair(&self, i: usize, j: usize, c: &PairConst, hist: &mut History) -> Option<(PairForce, Real)> {
+    fn pair(&self, i: usize, j: usize, cut_sq: Real, c: &PairConst, hist: &mut History) -> Option<(PairForce, Real)> {
         let p = self.p;
         let dx = p.pos[i] - p.pos[j];
         let rsq = dx.length_squared();
-        if rsq >= c.cut_sq {
+        if rsq >= cut_sq {
             return None;
         }
         if p.rigid[i] {

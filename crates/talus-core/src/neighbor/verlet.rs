@@ -23,7 +23,9 @@ pub const PAR_MIN: usize = 256;
 pub struct PairList {
     /// Storage indices (i, j), i < j; i's pairs are contiguous.
     pub pairs: Vec<[u32; 2]>,
-    /// Per-pair constants, computed at the build.
+    /// Contact when |x_i − x_j|² < `cut_sq` = (r_i + r_j)² (streamed for every listed pair).
+    pub cut_sq: Vec<Real>,
+    /// Per-pair constants of the contact law (read for contacts only), computed at the build.
     pub consts: Vec<PairConst>,
     /// Tangential history of each pair (`History::shear`), oriented as stored (i is body i).
     /// Kept apart from the rolling history so that runs without rolling resistance stream half
@@ -53,8 +55,6 @@ pub const BLOCK: usize = 2048;
 /// same bits).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PairConst {
-    /// Contact when |x_i − x_j|² < (r_i + r_j)².
-    pub cut_sq: Real,
     /// Effective radius R*.
     pub reff: Real,
     /// Effective mass m*.
@@ -141,12 +141,15 @@ impl PairList {
         // The 27-cell scan visits j in cell order; sort each i's run by j so the list does not
         // depend on how the grid happened to be laid out.
         self.pairs.par_sort_unstable();
+        self.cut_sq.clear();
+        self.cut_sq.extend(self.pairs.iter().map(|&[i, j]| {
+            let rsum = p.radius[i as usize] + p.radius[j as usize];
+            rsum * rsum
+        }));
         self.consts.clear();
         self.consts.extend(self.pairs.iter().map(|&[i, j]| {
             let (i, j) = (i as usize, j as usize);
-            let rsum = p.radius[i] + p.radius[j];
             PairConst {
-                cut_sq: rsum * rsum,
                 reff: effective_radius(p.radius[i], p.radius[j]),
                 meff: effective_mass(p.mass[i], p.mass[j]),
             }

@@ -117,11 +117,15 @@ pub fn half_kick_drift(p: &mut Particles, k: &Kick, dt: Real, hold: &[Vec3], lim
         ),
     );
     let drift = |(c, ((((x, v), w), f), t)): DriftChunk| {
-        let r = c * CHUNK..c * CHUNK + x.len();
+        let len = x.len();
+        let r = c * CHUNK..c * CHUNK + len;
         let (kind, dtfm, dtirot) = (&k.kind[r.clone()], &k.dtfm[r.clone()], &k.dtirot[r.clone()]);
         let h = &hold[r];
+        // every slice cut to one length: the loop below runs without bounds checks
+        let (v, w, f, t) = (&mut v[..len], &mut w[..len], &mut f[..len], &mut t[..len]);
+        let (kind, dtfm, dtirot, h) = (&kind[..len], &dtfm[..len], &dtirot[..len], &h[..len]);
         let mut moved = false;
-        for a in 0..x.len() {
+        for a in 0..len {
             // new values in registers first: the displacement test must not re-read the store
             let nx = match kind[a] {
                 1 => {
@@ -228,11 +232,16 @@ pub fn half_kick(p: &mut Particles, k: &Kick, dt: Real) -> Option<usize> {
     type KickChunk<'a> = (usize, ((&'a mut [Vec3], &'a mut [Vec3]), &'a mut [Vec3]));
     let kick = |(c, ((v, w), l)): KickChunk| {
         let base = c * CHUNK;
-        let r = base..base + v.len();
+        let len = v.len();
+        let r = base..base + len;
         let (kind, dtfm, dtirot) = (&k.kind[r.clone()], &k.dtfm[r.clone()], &k.dtirot[r.clone()]);
         let (f, t, q, inr) = (&force[r.clone()], &torque[r.clone()], &orient[r.clone()], &inertia[r]);
+        // every slice cut to one length: the loop below runs without bounds checks
+        let (w, l) = (&mut w[..len], &mut l[..len]);
+        let (kind, dtfm, dtirot) = (&kind[..len], &dtfm[..len], &dtirot[..len]);
+        let (f, t, q, inr) = (&f[..len], &t[..len], &q[..len], &inr[..len]);
         let mut bad = false;
-        for a in 0..v.len() {
+        for a in 0..len {
             let (nv, nw) = match kind[a] {
                 1 => (v[a] + dtfm[a] * f[a], w[a] + dtirot[a] * t[a]),
                 2 => {

@@ -328,6 +328,9 @@ impl Simulation {
             let (slot, active) = (&self.pair_buf, &pl.active);
             let (cross, cross_start) = (&pl.cross, &pl.cross_start);
             let add = |(b, (f, t)): (usize, (&mut [Vec3], &mut [Vec3]))| {
+                if cross_start[b * BLOCK] == cross_start[b * BLOCK + f.len()] {
+                    return; // nothing reaches into this block (always so for the first)
+                }
                 for a in 0..f.len() {
                     let q = b * BLOCK + a;
                     for &k in &cross[cross_start[q] as usize..cross_start[q + 1] as usize] {

@@ -108,6 +108,45 @@ impl CellGrid {
     }
 }
 
+impl CellGrid {
+    /// Calls `f` with every particle that forms a pair with particle `i` (in cell `c`) on the
+    /// "forward" half of its neighbourhood: the particles after `i` in its own cell and all
+    /// particles of the 13 neighbouring cells with a larger linear index. Over all particles
+    /// this visits each unordered pair of particles in the same or adjacent cells exactly once
+    /// (half the work of [`for_each_near`](Self::for_each_near) with a `j > i` filter).
+    #[inline]
+    pub fn for_each_forward(&self, c: u32, i: u32, mut f: impl FnMut(u32)) {
+        let [x, y, z] = self.coords(c);
+        let [dx, dy, dz] = self.dims;
+        let cu = c as usize;
+        // own cell: items are ascending within a cell
+        for &j in &self.items[self.start[cu] as usize..self.start[cu + 1] as usize] {
+            if j > i {
+                f(j);
+            }
+        }
+        let mut row = |zz: usize, yy: usize, x0: usize, x1: usize| {
+            let r = (zz * dy + yy) * dx;
+            let (s, e) = (self.start[r + x0] as usize, self.start[r + x1 + 1] as usize);
+            for &j in &self.items[s..e] {
+                f(j);
+            }
+        };
+        let (xl, xh) = (x.saturating_sub(1), (x + 1).min(dx - 1));
+        if x + 1 < dx {
+            row(z, y, x + 1, x + 1);
+        }
+        if y + 1 < dy {
+            row(z, y + 1, xl, xh);
+        }
+        if z + 1 < dz {
+            for yy in y.saturating_sub(1)..(y + 2).min(dy) {
+                row(z + 1, yy, xl, xh);
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -140,6 +179,32 @@ mod tests {
         }
         assert!(brute > 100);
         assert_eq!(found, brute);
+    }
+
+    #[test]
+    fn forward_half_visits_each_near_pair_once() {
+        let mut rng = Rng::new(5);
+        let pos: Vec<Vec3> = (0..800)
+            .map(|_| Vec3::new(rng.uniform(), rng.uniform() * 0.3, rng.uniform() * 0.7))
+            .collect();
+        let mut g = CellGrid::default();
+        g.build(&pos, 0.05);
+        let mut near = std::collections::BTreeSet::new();
+        let mut fwd = Vec::new();
+        for i in 0..pos.len() as u32 {
+            g.for_each_near(g.cell_of[i as usize], |j| {
+                if j != i {
+                    near.insert((i.min(j), i.max(j)));
+                }
+            });
+            g.for_each_forward(g.cell_of[i as usize], i, |j| fwd.push((i.min(j), i.max(j))));
+        }
+        let n = fwd.len();
+        fwd.sort_unstable();
+        fwd.dedup();
+        assert_eq!(fwd.len(), n, "a pair was visited twice");
+        assert_eq!(fwd.into_iter().collect::<std::collections::BTreeSet<_>>(), near);
+        assert!(near.len() > 1000);
     }
 
     #[test]

@@ -120,15 +120,17 @@ impl PairList {
                 let ri = p.radius[i];
                 let fi = p.fixed[i];
                 let gi = p.rigid[i];
-                grid.for_each_near(grid.cell_of[i], |j| {
+                // each unordered pair once (the half shell); the test is symmetric in i and j,
+                // bit for bit, so the list does not depend on which side finds the pair
+                grid.for_each_forward(grid.cell_of[i], i as u32, |j| {
                     let ju = j as usize;
                     // sphere–mesh pairs are not modelled (rejected when the scene is built)
-                    if ju <= i || (fi && p.fixed[ju]) || p.rigid[ju] != gi {
+                    if (fi && p.fixed[ju]) || p.rigid[ju] != gi {
                         return;
                     }
                     let cut = ri + p.radius[ju] + skin;
                     if xi.distance_squared(p.pos[ju]) <= cut * cut {
-                        out.push([i as u32, j]);
+                        out.push([(i as u32).min(j), (i as u32).max(j)]);
                     }
                 });
                 out

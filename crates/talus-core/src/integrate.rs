@@ -153,7 +153,7 @@ pub fn half_kick_drift(p: &mut Particles, k: &Kick, dt: Real, hold: &[Vec3], lim
         }
         moved
     };
-    let moved = if par::serial(n, CHUNK) {
+    let moved = if par::serial(n, par::STREAM_MIN) {
         pos.chunks_mut(CHUNK)
             .zip(vel.chunks_mut(CHUNK))
             .zip(omega.chunks_mut(CHUNK))
@@ -192,7 +192,7 @@ pub fn half_kick_drift(p: &mut Particles, k: &Kick, dt: Real, hold: &[Vec3], lim
                 }
             }
         };
-        if par::serial(n, RCHUNK) {
+        if par::serial(n, 4 * RCHUNK) {
             orient
                 .chunks_mut(RCHUNK)
                 .zip(angmom.chunks_mut(RCHUNK))
@@ -262,7 +262,7 @@ pub fn half_kick(p: &mut Particles, k: &Kick, dt: Real) -> Option<usize> {
             .find(|&a| kind[a] != 0 && !(v[a].is_finite() && w[a].is_finite()))
             .map(|a| base + a)
     };
-    if par::serial(n, CHUNK) {
+    if par::serial(n, par::STREAM_MIN) {
         vel.chunks_mut(CHUNK)
             .zip(omega.chunks_mut(CHUNK))
             .zip(angmom.chunks_mut(CHUNK))

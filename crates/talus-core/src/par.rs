@@ -2,11 +2,18 @@
 //!
 //! Every parallel loop of the time step works on fixed chunks whose results are combined in
 //! chunk order, so a loop gives the same bits serially or in parallel. Handing work to rayon
-//! costs microseconds per loop, which at a few thousand particles is a good part of a step;
-//! [`serial`] says when to skip it (one chunk, or a one-thread pool).
+//! costs microseconds per loop, which at a few thousand particles is a good part of a step,
+//! and waking a pool thread that fell asleep between two loops costs 15–25 µs on a virtual
+//! machine (measured: a 2 × 10 000-element loop takes 3.6 µs back to back, 16–26 µs after 20 µs
+//! or more of serial work). [`serial`] says when to skip it: the loop is one chunk, the pool has
+//! one thread, or the whole loop is cheaper than a wake-up (`min_len` items).
 
-/// True when a loop over `len` items in chunks of `chunk` should run on the calling thread.
+/// True when a loop over `len` items should run on the calling thread: `len <= min_len` or a
+/// one-thread pool.
 #[inline]
-pub fn serial(len: usize, chunk: usize) -> bool {
-    len <= chunk || rayon::current_num_threads() == 1
+pub fn serial(len: usize, min_len: usize) -> bool {
+    len <= min_len || rayon::current_num_threads() == 1
 }
+
+/// Items below which a streaming per-particle loop (a few ns per item) is not worth a wake-up.
+pub const STREAM_MIN: usize = 16 * 1024;

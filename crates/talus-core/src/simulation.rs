@@ -342,7 +342,7 @@ impl Simulation {
                     }
                 }
             };
-            if parallel {
+            if parallel && !par::serial(n, par::STREAM_MIN) {
                 force
                     .par_chunks_mut(BLOCK)
                     .zip(torque.par_chunks_mut(BLOCK))

@@ -1,8 +1,8 @@
 //! One thread and several give the same bits. The scenes are large enough that every loop of
-//! the step takes its parallel form on a multi-thread pool (more pairs than a force chunk, more
-//! particles than an integration chunk), so this compares the serial scatter with the parallel
-//! slots-and-gather, and the batched sphere kernel (no rolling resistance) as well as the scalar
-//! one (with EPSD2).
+//! the step takes its parallel form on a multi-thread pool (9 force blocks, more particles than
+//! `par::STREAM_MIN` for the integration and cross-block loops), so this compares the serial
+//! and the parallel execution of every stage, with the batched sphere kernel (no rolling
+//! resistance) and with the scalar one (EPSD2).
 
 use talus_core::contact::ContactOptions;
 use talus_core::material::{Interaction, Material, PairTable};
@@ -11,7 +11,7 @@ use talus_core::rng::Rng;
 use talus_core::wall::Wall;
 use talus_core::{Quat, SimConfig, Simulation, Vec3};
 
-/// A jittered lattice of 9 000 spheres of two sizes and materials, spaced so that most
+/// A jittered lattice of 17 280 spheres of two sizes and materials, spaced so that most
 /// neighbours overlap slightly, with random velocities and spins, in a box of planes.
 fn scene(rolling: f64) -> Simulation {
     let mats = vec![
@@ -36,7 +36,7 @@ fn scene(rolling: f64) -> Simulation {
     let mut rng = Rng::new(11);
     let mut u = |a: f64, b: f64| a + (b - a) * rng.uniform();
     let mut p = Particles::default();
-    let (nx, ny, nz) = (30, 15, 20);
+    let (nx, ny, nz) = (36, 15, 32);
     let h = 0.0099; // lattice spacing against diameters up to 0.01
     let mut id = 0;
     for ix in 0..nx {
@@ -119,6 +119,10 @@ fn one_and_two_threads_agree_bit_for_bit() {
         // the scene must exercise what it claims: contacts by the thousand, rebuilds and sorts
         assert!(ca > 10_000, "only {ca} contacts");
         assert!(ra >= 3, "only {ra} rebuilds");
+        assert!(
+            a.len() > talus_core::par::STREAM_MIN,
+            "too few particles for the parallel loops"
+        );
         assert_eq!((ra, ca), (rb, cb));
         let diff = a.iter().zip(&b).filter(|(x, y)| x != y).count();
         assert_eq!(

@@ -95,19 +95,41 @@ impl Kick {
 /// Consumes the forces and torques: they are zero afterwards, ready to be accumulated by the
 /// next force evaluation (which saves that stage a pass clearing them).
 pub fn half_kick_drift(p: &mut Particles, k: &Kick, dt: Real, hold: &[Vec3], limit_sq: Real) -> bool {
-    let dtf = 0.5 * dt;
+    let moved = translate(p, k, dt, hold, limit_sq, false).1;
+    rotate_rigid(p, k, dt, false);
+    moved
+}
+
+/// The second half kick of one step (step 4) and the first half kick and drift of the next
+/// (step 1) in one pass over the particles: the same operations on the same values as
+/// [`half_kick`] followed by [`half_kick_drift`], so the same bits, with half the memory
+/// traffic. Returns (the smallest index whose velocity or spin became non-finite in the kick,
+/// whether some particle moved beyond the rebuild limit). When a velocity became non-finite,
+/// the other particles have drifted on: the state is half a step further than after
+/// [`half_kick`] alone.
+pub fn kick_drift(p: &mut Particles, k: &Kick, dt: Real, hold: &[Vec3], limit_sq: Real) -> (Option<usize>, bool) {
+    let (bad_v, moved) = translate(p, k, dt, hold, limit_sq, true);
+    let bad_w = rotate_rigid(p, k, dt, true);
+    let bad = if bad_v || bad_w {
+        (0..p.len()).find(|&i| k.kind[i] != 0 && !(p.vel[i].is_finite() && p.omega[i].is_finite()))
+    } else {
+        None
+    };
+    (bad, moved)
+}
+
+/// The translational (and sphere-spin) part of [`half_kick_drift`], optionally preceded per
+/// particle by the previous step's second half kick. Returns (some kicked velocity or spin is
+/// non-finite, some particle moved beyond the limit).
+fn translate(p: &mut Particles, k: &Kick, dt: Real, hold: &[Vec3], limit_sq: Real, kick_first: bool) -> (bool, bool) {
     let Particles {
         pos,
         vel,
         omega,
-        orient,
         force,
         torque,
-        inertia,
-        angmom,
         ..
     } = p;
-    let inertia = &inertia[..];
     let n = pos.len();
     type DriftChunk<'a> = (
         usize,
@@ -124,20 +146,31 @@ pub fn half_kick_drift(p: &mut Particles, k: &Kick, dt: Real, hold: &[Vec3], lim
         // every slice cut to one length: the loop below runs without bounds checks
         let (v, w, f, t) = (&mut v[..len], &mut w[..len], &mut f[..len], &mut t[..len]);
         let (kind, dtfm, dtirot, h) = (&kind[..len], &dtfm[..len], &dtirot[..len], &h[..len]);
-        let mut moved = false;
+        let (mut moved, mut bad) = (false, false);
         for a in 0..len {
             // new values in registers first: the displacement test must not re-read the store
             let nx = match kind[a] {
                 1 => {
-                    let nv = v[a] + dtfm[a] * f[a];
+                    let (mut nv, mut nw) = (v[a], w[a]);
+                    if kick_first {
+                        nv += dtfm[a] * f[a];
+                        nw += dtirot[a] * t[a];
+                        bad |= (nv + nw).element_sum() * 0.0 != 0.0;
+                    }
+                    nv += dtfm[a] * f[a];
                     v[a] = nv;
-                    w[a] += dtirot[a] * t[a];
+                    w[a] = nw + dtirot[a] * t[a];
                     t[a] = Vec3::ZERO;
                     x[a] + dt * nv
                 }
                 2 => {
-                    // (the torque is used and cleared by the rotation pass below)
-                    let nv = v[a] + dtfm[a] * f[a];
+                    // (the torque is used and cleared by the rotation pass)
+                    let mut nv = v[a];
+                    if kick_first {
+                        nv += dtfm[a] * f[a];
+                        bad |= nv.element_sum() * 0.0 != 0.0;
+                    }
+                    nv += dtfm[a] * f[a];
                     v[a] = nv;
                     x[a] + dt * nv
                 }
@@ -151,9 +184,9 @@ pub fn half_kick_drift(p: &mut Particles, k: &Kick, dt: Real, hold: &[Vec3], lim
             x[a] = nx;
             moved |= nx.distance_squared(h[a]) > limit_sq;
         }
-        moved
+        (bad, moved)
     };
-    let moved = if par::serial(n, par::STREAM_MIN) {
+    if par::serial(n, par::STREAM_MIN) {
         pos.chunks_mut(CHUNK)
             .zip(vel.chunks_mut(CHUNK))
             .zip(omega.chunks_mut(CHUNK))
@@ -161,7 +194,7 @@ pub fn half_kick_drift(p: &mut Particles, k: &Kick, dt: Real, hold: &[Vec3], lim
             .zip(torque.chunks_mut(CHUNK))
             .enumerate()
             .map(drift)
-            .fold(false, |a, b| a | b)
+            .fold((false, false), |a, b| (a.0 | b.0, a.1 | b.1))
     } else {
         pos.par_chunks_mut(CHUNK)
             .zip(vel.par_chunks_mut(CHUNK))
@@ -170,47 +203,71 @@ pub fn half_kick_drift(p: &mut Particles, k: &Kick, dt: Real, hold: &[Vec3], lim
             .zip(torque.par_chunks_mut(CHUNK))
             .enumerate()
             .map(drift)
-            .reduce(|| false, |a, b| a | b)
-    };
-    // rigid-body rotation (separate pass: spheres never touch orientations or momenta);
-    // rotations are expensive, so these chunks are small
-    const RCHUNK: usize = 64;
-    if k.kind.contains(&2) {
-        type RotChunk<'a> = (
-            usize,
-            (((&'a mut [Quat], &'a mut [Vec3]), &'a mut [Vec3]), &'a mut [Vec3]),
-        );
-        let rotate = |(c, (((q, l), w), t)): RotChunk| {
-            let base = c * RCHUNK;
-            for a in 0..q.len() {
-                let i = base + a;
-                if k.kind[i] == 2 {
-                    l[a] += dtf * t[a];
-                    t[a] = Vec3::ZERO;
-                    q[a] = free_rotation(q[a], l[a], inertia[i], dt);
-                    w[a] = angular_velocity(q[a], l[a], inertia[i]);
-                }
-            }
-        };
-        if par::serial(n, 4 * RCHUNK) {
-            orient
-                .chunks_mut(RCHUNK)
-                .zip(angmom.chunks_mut(RCHUNK))
-                .zip(omega.chunks_mut(RCHUNK))
-                .zip(torque.chunks_mut(RCHUNK))
-                .enumerate()
-                .for_each(rotate);
-        } else {
-            orient
-                .par_chunks_mut(RCHUNK)
-                .zip(angmom.par_chunks_mut(RCHUNK))
-                .zip(omega.par_chunks_mut(RCHUNK))
-                .zip(torque.par_chunks_mut(RCHUNK))
-                .enumerate()
-                .for_each(rotate);
-        }
+            .reduce(|| (false, false), |a, b| (a.0 | b.0, a.1 | b.1))
     }
-    moved
+}
+
+/// Rigid-body rotation of [`half_kick_drift`] (`L += dtf T`, the free rotation, ω), optionally
+/// preceded by the previous step's second half kick of L; clears the torques of rigid bodies.
+/// Returns whether a kicked spin is non-finite. Spheres never touch orientations or momenta;
+/// rotations are expensive, so these chunks are small.
+fn rotate_rigid(p: &mut Particles, k: &Kick, dt: Real, kick_first: bool) -> bool {
+    let dtf = 0.5 * dt;
+    let Particles {
+        omega,
+        orient,
+        torque,
+        inertia,
+        angmom,
+        ..
+    } = p;
+    let inertia = &inertia[..];
+    let n = orient.len();
+    const RCHUNK: usize = 64;
+    if !k.kind.contains(&2) {
+        return false;
+    }
+    type RotChunk<'a> = (
+        usize,
+        (((&'a mut [Quat], &'a mut [Vec3]), &'a mut [Vec3]), &'a mut [Vec3]),
+    );
+    let rotate = |(c, (((q, l), w), t)): RotChunk| {
+        let base = c * RCHUNK;
+        let mut bad = false;
+        for a in 0..q.len() {
+            let i = base + a;
+            if k.kind[i] == 2 {
+                if kick_first {
+                    l[a] += dtf * t[a];
+                    bad |= angular_velocity(q[a], l[a], inertia[i]).element_sum() * 0.0 != 0.0;
+                }
+                l[a] += dtf * t[a];
+                t[a] = Vec3::ZERO;
+                q[a] = free_rotation(q[a], l[a], inertia[i], dt);
+                w[a] = angular_velocity(q[a], l[a], inertia[i]);
+            }
+        }
+        bad
+    };
+    if par::serial(n, 4 * RCHUNK) {
+        orient
+            .chunks_mut(RCHUNK)
+            .zip(angmom.chunks_mut(RCHUNK))
+            .zip(omega.chunks_mut(RCHUNK))
+            .zip(torque.chunks_mut(RCHUNK))
+            .enumerate()
+            .map(rotate)
+            .fold(false, |a, b| a | b)
+    } else {
+        orient
+            .par_chunks_mut(RCHUNK)
+            .zip(angmom.par_chunks_mut(RCHUNK))
+            .zip(omega.par_chunks_mut(RCHUNK))
+            .zip(torque.par_chunks_mut(RCHUNK))
+            .enumerate()
+            .map(rotate)
+            .reduce(|| false, |a, b| a | b)
+    }
 }
 
 /// Step 4 of §4.2: `v += (dtf/m) F; ω += ((dtf/0.4)/(r r m)) T` (rigid bodies: `L += dtf T`).

@@ -223,6 +223,52 @@ impl Simulation {
         }
     }
 
+    /// `n` time steps: the same states as `n` calls of [`step`](Self::step), bit for bit, faster:
+    /// each step's second half kick runs in one pass over the particles with the next step's
+    /// first half kick and drift ([`integrate::kick_drift`]). Use it between outputs. Stops after
+    /// the step in which the run became unstable (if a velocity became non-finite, the particles
+    /// that stayed finite have then drifted half a step further than [`step`](Self::step)
+    /// leaves them).
+    pub fn advance(&mut self, n: u64) {
+        if n == 0 {
+            return;
+        }
+        self.setup();
+        let dt = self.config.dt;
+        let limit_sq = (0.5 * self.config.skin) * (0.5 * self.config.skin);
+        let t0 = Instant::now();
+        let mut moved = integrate::half_kick_drift(&mut self.particles, &self.kick, dt, &self.x_hold, limit_sq);
+        self.timers.integrate += t0.elapsed();
+        for s in 0..n {
+            let t1 = Instant::now();
+            if moved {
+                self.rebuild(true);
+            }
+            let t2 = Instant::now();
+            self.compute_forces(true);
+            let t3 = Instant::now();
+            self.step += 1;
+            self.particle_steps += self.particles.len() as u64;
+            let last = s + 1 == n || self.instability.is_some();
+            let bad = if last {
+                integrate::half_kick(&mut self.particles, &self.kick, dt)
+            } else {
+                let (bad, mv) = integrate::kick_drift(&mut self.particles, &self.kick, dt, &self.x_hold, limit_sq);
+                moved = mv;
+                bad
+            };
+            self.timers.neighbor += t2 - t1;
+            self.timers.forces += t3 - t2;
+            self.timers.integrate += t3.elapsed();
+            if let Some(i) = bad {
+                self.flag(vec![self.particles.id[i]], "velocity or spin became non-finite".into());
+            }
+            if last || self.instability.is_some() {
+                break;
+            }
+        }
+    }
+
     fn flag(&mut self, ids: Vec<u64>, reason: String) {
         if self.instability.is_none() {
             self.instability = Some(Instability {

@@ -99,23 +99,33 @@ fn state(sim: &Simulation) -> Vec<(u64, [u64; 9])> {
     rows
 }
 
-fn run(threads: usize, rolling: f64) -> (Vec<(u64, [u64; 9])>, u64, usize) {
+/// 400 steps on `threads` threads, by single steps or in uneven batches through
+/// `Simulation::advance` (fused kicks).
+fn run(threads: usize, rolling: f64, batched: bool) -> (Vec<(u64, [u64; 9])>, u64, usize) {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     pool.install(|| {
         let mut sim = scene(rolling);
-        for _ in 0..400 {
-            sim.step();
+        if batched {
+            for n in [1, 150, 7, 242] {
+                sim.advance(n);
+            }
+        } else {
+            for _ in 0..400 {
+                sim.step();
+            }
         }
+        assert_eq!(sim.step, 400);
         assert!(sim.instability.is_none());
         (state(&sim), sim.rebuilds, sim.stats().contacts)
     })
 }
 
+/// One thread by single steps against two threads in fused batches: the same bits.
 #[test]
 fn one_and_two_threads_agree_bit_for_bit() {
     for rolling in [0.0, 0.05] {
-        let (a, ra, ca) = run(1, rolling);
-        let (b, rb, cb) = run(2, rolling);
+        let (a, ra, ca) = run(1, rolling, false);
+        let (b, rb, cb) = run(2, rolling, true);
         // the scene must exercise what it claims: contacts by the thousand, rebuilds and sorts
         assert!(ca > 10_000, "only {ca} contacts");
         assert!(ra >= 3, "only {ra} rebuilds");

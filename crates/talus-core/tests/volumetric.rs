@@ -1175,8 +1175,9 @@ fn icospheres_against_hertz_over_impact_speeds() {
 // ---------------------------------------------------------------------------------------------
 
 /// Runs the pile: 20 icosahedra (circumradius r) with random orientations, velocities and spins,
-/// dropped into a box of five planes. Returns the simulation at the end.
-fn icosahedron_pile(shape: &Arc<MeshShape>, r: f64, half: f64, s: &Setup, steps: u64) -> Simulation {
+/// dropped into a box of five planes, by single steps or (`batched`) through
+/// `Simulation::advance`, which fuses the kicks. Returns the simulation at the end.
+fn icosahedron_pile(shape: &Arc<MeshShape>, r: f64, half: f64, s: &Setup, steps: u64, batched: bool) -> Simulation {
     let mut rng = Rng::new(20240611);
     let mut sym = |a: f64| a * (2.0 * rng.uniform() - 1.0);
     let mut bodies = Vec::new();
@@ -1214,13 +1215,20 @@ fn icosahedron_pile(shape: &Arc<MeshShape>, r: f64, half: f64, s: &Setup, steps:
         Wall::plane(Vec3::new(0.0, 0.0, half), -Vec3::Z, 1),
     ];
     let mut sim = mesh_sim(shape, &bodies, s, walls);
-    for _ in 0..steps {
-        sim.step();
+    if batched {
+        while sim.step < steps {
+            sim.advance(137.min(steps - sim.step));
+        }
+    } else {
+        for _ in 0..steps {
+            sim.step();
+        }
     }
     sim
 }
 
-/// Two identical runs of the pile give bit-identical states; nothing is non-finite; at the end
+/// Two runs of the pile, one by single steps and one in batches with fused kicks, give
+/// bit-identical states; nothing is non-finite; at the end
 /// every vertex of every particle is on the particle side of every wall up to a tolerance (the
 /// elastic penetration of a vertex contact, which goes far deeper than a face-down one: the
 /// depth of a vertex carrying 8 particles' weight, 0.06 r here; a body that escaped would be a
@@ -1251,9 +1259,9 @@ fn icosahedron_pile_is_deterministic_and_contained() {
         2e3 * half,
         s.youngs_modulus
     );
-    let a = icosahedron_pile(&shape, r, half, &s, steps);
+    let a = icosahedron_pile(&shape, r, half, &s, steps, false);
     let t1 = t0.elapsed().as_secs_f64();
-    let b = icosahedron_pile(&shape, r, half, &s, steps);
+    let b = icosahedron_pile(&shape, r, half, &s, steps, true);
     let mut c = Checks::default();
     let (pa, pb) = (&a.particles, &b.particles);
     c.truth("same particles", pa.id == pb.id && pa.len() == 20);
@@ -1270,7 +1278,10 @@ fn icosahedron_pile_is_deterministic_and_contained() {
             differ += 1;
         }
     }
-    c.truth(&format!("{differ} particles differ between the two runs"), differ == 0);
+    c.truth(
+        &format!("{differ} particles differ between single steps and fused batches"),
+        differ == 0,
+    );
     c.truth(&format!("instability: {:?}", a.instability), a.instability.is_none());
     let finite = (0..pa.len())
         .all(|i| pa.pos[i].is_finite() && pa.vel[i].is_finite() && pa.omega[i].is_finite() && pa.orient[i].is_finite());

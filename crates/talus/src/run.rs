@@ -153,8 +153,18 @@ pub fn run(
         let t0 = Instant::now();
         let mut last_draw = Instant::now();
         let mut last_step = 0u64;
+        // steps run in batches up to the next output (snapshot, trace, end), at most BATCH
+        // long so that the progress bar moves; within a batch the kicks are fused
+        // (Simulation::advance: the same bits as single steps)
+        const BATCH: u64 = 200;
+        let trace_every = trace.map(|t| t.1).unwrap_or(u64::MAX);
+        let next_multiple = |s: u64, every: u64| (s / every + 1).saturating_mul(every);
         while sim.step < nsteps {
-            sim.step();
+            let until = nsteps
+                .min(next_multiple(sim.step, every_steps))
+                .min(next_multiple(sim.step, trace_every))
+                .min(sim.step + BATCH);
+            sim.advance(until - sim.step);
             if sim.instability.is_some() {
                 break;
             }

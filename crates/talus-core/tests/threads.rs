@@ -1,5 +1,5 @@
 //! One thread and several give the same bits. The scenes are large enough that every loop of
-//! the step takes its parallel form on a multi-thread pool (9 force blocks, more particles than
+//! the step takes its parallel form on a multi-thread pool (3 force blocks, more particles than
 //! `par::STREAM_MIN` for the integration and cross-block loops), so this compares the serial
 //! and the parallel execution of every stage, with the batched sphere kernel (no rolling
 //! resistance) and with the scalar one (EPSD2).

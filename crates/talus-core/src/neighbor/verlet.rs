@@ -48,8 +48,10 @@ pub struct PairList {
 
 /// Particles per block of the force stage: each block's forces are summed by one task, and
 /// pairs reaching into a later block hand their force over in a second pass (see
-/// `Simulation::compute_forces`). Fixed, so results do not depend on the thread count.
-pub const BLOCK: usize = 2048;
+/// `Simulation::compute_forces`). Fixed, so results do not depend on the thread count. Large
+/// enough that few pairs cross blocks (8192 against 2048: 6 % faster on one thread and 11 % on
+/// two at 1e5 spheres), small enough for 13 tasks at 1e5.
+pub const BLOCK: usize = 8192;
 
 /// What does not change while a pair is listed (evaluated as the contact law would, so the
 /// same bits).

@@ -29,16 +29,23 @@ for n in $counts; do
     for (iy = 0; iy < 10; iy++) for (ix = 0; ix < s; ix++) for (iz = 0; iz < s; iz++) {
       id++; printf "%d,%.9g,%.9g,%.9g\n", id, g + (ix + 0.5) * (d + g) + 1e-7 * (rand() - 0.5),
         g + (iy + 0.5) * (d + g), g + (iz + 0.5) * (d + g) + 1e-7 * (rand() - 0.5) } }' > "$csv"
-  base=""
-  for t in $threads; do
-    best=""
-    for r in $(seq "$repeat"); do
+  # the thread counts alternate within each repetition, so that a busy minute on the shared
+  # machine hits all of them alike; the fastest run of each counts
+  for r in $(seq "$repeat"); do
+    for t in $threads; do
       dir="$out/n${count}_t${t}_r$r"
       "$talus" run "$root/bench/settle/scene.toml" --out "$dir" --quiet --threads "$t" \
         --set particles.bed.file="$csv" --set simulation.end_time="$tend" --set output.every="$tend" \
         --set "walls.xmax.point=[$box, 0.0, 0.0]" --set "walls.zmax.point=[0.0, 0.0, $box]"
       ref="$out/n${count}_t$(echo $threads | awk '{print $1}')_r1/final.csv"
       cmp -s "$ref" "$dir/final.csv" || { echo "final.csv differs between runs of $count particles" >&2; exit 1; }
+    done
+  done
+  base=""
+  for t in $threads; do
+    best=""
+    for r in $(seq "$repeat"); do
+      dir="$out/n${count}_t${t}_r$r"
       w=$(sed -nE 's/.*"wall_seconds": ([0-9.eE+-]+).*/\1/p' "$dir/summary.json")
       if [ -z "$best" ] || awk -v a="$w" -v b="$bw" 'BEGIN { exit !(a < b) }'; then best=$dir; bw=$w; fi
     done

@@ -4,12 +4,14 @@
 the settled overlaps are about 2 % of the inradius — so a tenth of the inradius is already a
 body passing into another), the kinetic energy history, and the packing fraction of the bed's
 core.
-Usage: examples/icosahedra/check.py RUN_DIR [--half-width 0.015] [--scale 2.0]"""
+Usage: examples/icosahedra/check.py RUN_DIR [--half-width 0.015] [--scale 2.0] [--heap]
+--heap: a run without walls on a base of fixed bodies (heap.toml): no wall or packing test."""
 import csv, math, sys
 
 run = sys.argv[1]
 half = float(sys.argv[sys.argv.index("--half-width") + 1]) if "--half-width" in sys.argv else 0.015
 scale = float(sys.argv[sys.argv.index("--scale") + 1]) if "--scale" in sys.argv else 2.0
+heap = "--heap" in sys.argv
 R = 1e-3 * scale                      # circumradius of shapes/icosahedron.stl (1 mm) times scale
 phi = (1 + 5 ** 0.5) / 2
 r_in = R * phi * phi / (3 ** 0.5 * (1 + phi * phi) ** 0.5)   # inradius of the regular icosahedron
@@ -48,9 +50,11 @@ n_core = sum(1 for p in pos if lo <= p[1] <= hi and abs(p[0]) <= inner and abs(p
 phi_core = n_core * vol / ((2 * inner) ** 2 * (hi - lo)) if hi > lo else float("nan")
 print(f"particles {len(rows)}, non-finite {len(bad)}, removed {stats[-1]['removed']}")
 print(f"closest centres {dmin:.4e} m = {dmin / r_in:.3f} inradius (>= 1.9 required)")
-print(f"smallest centre-to-wall distance {wall_gap:.4e} m = {wall_gap / r_in:.3f} inradius (>= 0.9 required)")
+if not heap:
+    print(f"smallest centre-to-wall distance {wall_gap:.4e} m = {wall_gap / r_in:.3f} inradius (>= 0.9 required)")
 print(f"kinetic energy: max {ke_max:.3e} J, final {ke[-1][1]:.3e} J ({ke[-1][1] / ke_max:.1e} of max) at t = {ke[-1][0]}")
-print(f"bed top {top:.4e} m; core packing fraction {phi_core:.3f} ({n_core} particles)")
-ok = not bad and dmin >= 1.9 * r_in and wall_gap >= 0.9 * r_in and ke[-1][1] < 1e-3 * ke_max
+if not heap:
+    print(f"bed top {top:.4e} m; core packing fraction {phi_core:.3f} ({n_core} particles)")
+ok = not bad and dmin >= 1.9 * r_in and (heap or wall_gap >= 0.9 * r_in) and ke[-1][1] < 1e-3 * ke_max
 print("OK" if ok else "FAILED")
 sys.exit(0 if ok else 1)

@@ -63,6 +63,8 @@ pub struct Kick {
     pub dtfm: Vec<Real>,
     /// (dtf / 0.4) / (r r m) for spheres (unused for rigid bodies).
     pub dtirot: Vec<Real>,
+    /// Some particle is a free rigid body (kind 2): the rotation pass has work.
+    pub any_rigid: bool,
 }
 
 impl Kick {
@@ -85,6 +87,7 @@ impl Kick {
             self.dtfm.push(dtf / p.mass[i]);
             self.dtirot.push(dtfrot / (p.radius[i] * p.radius[i] * p.mass[i]));
         }
+        self.any_rigid = self.kind.contains(&2);
     }
 }
 
@@ -224,7 +227,7 @@ fn rotate_rigid(p: &mut Particles, k: &Kick, dt: Real, kick_first: bool) -> bool
     let inertia = &inertia[..];
     let n = orient.len();
     const RCHUNK: usize = 64;
-    if !k.kind.contains(&2) {
+    if !k.any_rigid {
         return false;
     }
     type RotChunk<'a> = (

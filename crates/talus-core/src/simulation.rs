@@ -197,30 +197,9 @@ impl Simulation {
         self.compute_forces(false);
     }
 
-    /// One time step (§4.2).
+    /// One time step (§4.2): half kick and drift, neighbour decision, forces, half kick.
     pub fn step(&mut self) {
-        self.setup();
-        let dt = self.config.dt;
-        let t0 = Instant::now();
-        let half = 0.5 * self.config.skin;
-        let moved = integrate::half_kick_drift(&mut self.particles, &self.kick, dt, &self.x_hold, half * half);
-        let t1 = Instant::now();
-        if moved {
-            self.rebuild(true);
-        }
-        let t2 = Instant::now();
-        self.compute_forces(true);
-        let t3 = Instant::now();
-        let bad = integrate::half_kick(&mut self.particles, &self.kick, dt);
-        self.step += 1;
-        self.particle_steps += self.particles.len() as u64;
-        let t4 = Instant::now();
-        self.timers.integrate += (t1 - t0) + (t4 - t3);
-        self.timers.neighbor += t2 - t1;
-        self.timers.forces += t3 - t2;
-        if let Some(i) = bad {
-            self.flag(vec![self.particles.id[i]], "velocity or spin became non-finite".into());
-        }
+        self.advance(1);
     }
 
     /// `n` time steps: the same states as `n` calls of [`step`](Self::step), bit for bit, faster:

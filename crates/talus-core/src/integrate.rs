@@ -20,26 +20,71 @@ use rayon::prelude::*;
 pub const SPHERE_INERTIA: Real = 0.4;
 
 /// Free rotation of a rigid body over `dt` (DLM splitting): returns the new orientation (body
-/// frame to world). `l` is the (constant) world angular momentum, `inertia` the principal moments.
-pub fn free_rotation(q: Quat, l: Vec3, inertia: Vec3, dt: Real) -> Quat {
+/// frame to world) and the angular velocity there. `l` is the (constant) world angular
+/// momentum, `inertia` the principal moments.
+pub fn free_rotation(q: Quat, l: Vec3, inertia: Vec3, dt: Real) -> (Quat, Vec3) {
+    let inv = Vec3::ONE / inertia;
     let mut q = q;
     let mut pi = q.inverse() * l; // body-frame angular momentum
     for (axis, h) in [(0usize, 0.5 * dt), (1, 0.5 * dt), (2, dt), (1, 0.5 * dt), (0, 0.5 * dt)] {
-        let theta = h * pi[axis] / inertia[axis];
+        let theta = h * pi[axis] * inv[axis];
         if theta == 0.0 {
             continue;
         }
-        let (s, c) = theta.sin_cos();
+        // One sin_cos of the half angle serves the quaternion (θ/2, as `Quat::from_axis_angle`)
+        // and the turn of π: sin θ = 2 sin(θ/2) cos(θ/2), cos θ = 1 − 2 sin²(θ/2).
+        let (sh, ch) = sin_cos_small(0.5 * theta);
+        let (s, c) = (2.0 * sh * ch, 1.0 - 2.0 * sh * sh);
         // the body turns by θ about its axis; π, seen from the body, turns by −θ
         let (j, k) = ((axis + 1) % 3, (axis + 2) % 3);
         let (pj, pk) = (pi[j], pi[k]);
         pi[j] = c * pj + s * pk;
         pi[k] = -s * pj + c * pk;
-        let mut e = Vec3::ZERO;
-        e[axis] = 1.0;
-        q *= Quat::from_axis_angle(e, theta);
+        q = mul_axis(q, axis, sh, ch);
     }
-    q.normalize()
+    let q = q.normalize();
+    (q, q * (pi * inv))
+}
+
+/// q · (cos(θ/2) + sin(θ/2) e_axis): the quaternion product with one imaginary component.
+#[inline]
+fn mul_axis(q: Quat, axis: usize, sh: Real, ch: Real) -> Quat {
+    match axis {
+        0 => Quat::from_xyzw(
+            q.x * ch + q.w * sh,
+            q.y * ch + q.z * sh,
+            q.z * ch - q.y * sh,
+            q.w * ch - q.x * sh,
+        ),
+        1 => Quat::from_xyzw(
+            q.x * ch - q.z * sh,
+            q.y * ch + q.w * sh,
+            q.z * ch + q.x * sh,
+            q.w * ch - q.y * sh,
+        ),
+        _ => Quat::from_xyzw(
+            q.x * ch + q.y * sh,
+            q.y * ch - q.x * sh,
+            q.z * ch + q.w * sh,
+            q.w * ch - q.z * sh,
+        ),
+    }
+}
+
+/// `x.sin_cos()`, by Taylor polynomials when |x| < 1/16 (a rotation per step is far smaller: the
+/// series' remainders, x¹¹/11! and x¹²/12!, are then below 1e-20 relative, so the result is within
+/// an ulp or two of the library's), else by the library.
+#[inline]
+pub fn sin_cos_small(x: Real) -> (Real, Real) {
+    if x.abs() >= 0.0625 {
+        return x.sin_cos();
+    }
+    const S: [Real; 4] = [-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362_880.0];
+    const C: [Real; 5] = [-0.5, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40_320.0, -1.0 / 3_628_800.0];
+    let x2 = x * x;
+    let s = x + x * x2 * (S[0] + x2 * (S[1] + x2 * (S[2] + x2 * S[3])));
+    let c = 1.0 + x2 * (C[0] + x2 * (C[1] + x2 * (C[2] + x2 * (C[3] + x2 * C[4]))));
+    (s, c)
 }
 
 /// ω = R I⁻¹ Rᵀ L.
@@ -246,8 +291,7 @@ fn rotate_rigid(p: &mut Particles, k: &Kick, dt: Real, kick_first: bool) -> bool
                 }
                 l[a] += dtf * t[a];
                 t[a] = Vec3::ZERO;
-                q[a] = free_rotation(q[a], l[a], inertia[i], dt);
-                w[a] = angular_velocity(q[a], l[a], inertia[i]);
+                (q[a], w[a]) = free_rotation(q[a], l[a], inertia[i], dt);
             }
         }
         bad
@@ -336,5 +380,58 @@ pub fn half_kick(p: &mut Particles, k: &Kick, dt: Real) -> Option<usize> {
             .enumerate()
             .filter_map(kick)
             .min()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn small_angle_sin_cos_matches_the_library() {
+        let mut worst: Real = 0.0;
+        for k in 0..=20_000 {
+            for x in [
+                k as Real * 0.0625 / 20_000.0,
+                -(k as Real) * 0.0625 / 20_000.0,
+                1e-300 * k as Real,
+            ] {
+                let (s, c) = sin_cos_small(x);
+                let (s0, c0) = x.sin_cos();
+                worst = worst.max((s - s0).abs() / Real::EPSILON.max(s0.abs() * Real::EPSILON));
+                worst = worst.max((c - c0).abs() / Real::EPSILON);
+            }
+        }
+        // In ulps of the result (of 1 for the sine's absolute floor).
+        assert!(worst <= 2.0, "{worst}");
+        assert_eq!(sin_cos_small(0.5), 0.5f64.sin_cos());
+        assert_eq!(sin_cos_small(0.0), (0.0, 1.0));
+    }
+
+    #[test]
+    fn axis_product_is_the_quaternion_product() {
+        let q = Quat::from_xyzw(0.3, -0.5, 0.7, 0.4).normalize();
+        for axis in 0..3 {
+            let (sh, ch) = 0.37f64.sin_cos();
+            let mut e = Vec3::ZERO;
+            e[axis] = sh;
+            let r = q * Quat::from_xyzw(e.x, e.y, e.z, ch);
+            let m = mul_axis(q, axis, sh, ch);
+            assert!(
+                (glam::DVec4::from(r) - glam::DVec4::from(m)).length() < 1e-15,
+                "{axis}: {r:?} {m:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn free_rotation_returns_the_angular_velocity_of_its_orientation() {
+        let (l, inertia) = (Vec3::new(0.3, -1.2, 0.8), Vec3::new(1.0, 2.0, 3.5));
+        let mut q = Quat::from_rotation_y(0.4);
+        for _ in 0..1000 {
+            let (q1, w) = free_rotation(q, l, inertia, 1e-2);
+            assert!((w - angular_velocity(q1, l, inertia)).length() < 1e-14 * w.length());
+            q = q1;
+        }
     }
 }

@@ -2,11 +2,13 @@
 //! (`shared/docs/volumetric-model.md`, "Geometry of one contact" and "Computing V°, x_c and S").
 //!
 //! A body's closed triangle mesh becomes a [`ConvexPolyhedron`] once (coplanar triangles merged
-//! into polygon faces, convexity checked). For one contact, [`overlap_convex`] clips body A (in
-//! its own frame) by the face planes of body B (transformed into A's frame), remembering for each
-//! face of the clipped polyhedron which body it lies on, and integrates over the result:
+//! into polygon faces, convexity checked, and its vertex graph built). For one contact,
+//! [`overlap_convex`] clips body A (in its own frame) by the face planes of body B (transformed
+//! into A's frame), remembering for each face of the clipped polyhedron which body it lies on,
+//! and integrates over the result:
 //!
-//! - the overlap volume `V°` and its centroid `x_c`, by a fan of tetrahedra from an interior point;
+//! - the overlap volume `V°` and its centroid `x_c`, as pyramids from an interior point over the
+//!   faces;
 //! - the vector area `S` = Σ over the faces on B's surface of (area × B's outward normal), which
 //!   points from B into A. Faces lying on both surfaces at once (coplanar faces of A and B with
 //!   the same orientation, e.g. the flush side faces of two stacked equal cubes) count half: the
@@ -14,17 +16,23 @@
 //!
 //! [`overlap_halfspace`] does the same for a body against a solid half-space (a plane wall).
 //!
-//! Cost: only the faces of either body inside the slab where both reach along the line of
-//! centres take part (see [`overlap_convex`]); two 320-face spheres in light contact clip a
-//! piece of about ten faces of A by about fifteen planes of B.
+//! The clipping works on the polyhedron's vertex graph (each vertex with its neighbours in order
+//! around it and the faces between them; see [`Graph`]), the representation of r3d (Powell &
+//! Abel 2015) for vertices of any degree: a cut keeps the vertices behind the plane, puts a new
+//! vertex on each edge it crosses and links the new vertices into the cap, touching nothing else.
+//! There are no face lists to rebuild.
+//!
+//! Cost: only the part of A inside the slab where both reach along the line of centres is
+//! clipped (see [`overlap_convex`]), by only those planes of B that reach into it; two
+//! icosahedra in a settled bed clip a piece of about 8 vertices by 2 planes.
 //!
 //! Robustness: a vertex closer to a cutting plane than [`CLIP_TOLERANCE`] × the size counts as
-//! lying on it (so intersection points never come closer than that to kept vertices: near-parallel
-//! faces and touching vertices or edges snap instead of making slivers); every crossing edge's
-//! intersection point is computed once and shared by both faces that use the edge, so the clipped
-//! polyhedron stays closed; faces with fewer than 3 vertices are dropped; a contact of zero volume
-//! returns `None`. All loops run in index order (no hash maps), so results are deterministic.
-//! Scratch buffers are kept per thread: a call allocates nothing once they have grown.
+//! lying on it (kept, and the new vertex on an edge from it to a removed one is itself: near-
+//! parallel faces and touching vertices or edges snap instead of making slivers); any set of kept
+//! vertices gives a closed, consistent graph, so the clipped polyhedron stays closed whatever the
+//! round-off; a contact of zero volume returns `None`. All loops run in index order (no hash
+//! maps), so results are deterministic. Scratch buffers are kept per thread: a call allocates
+//! nothing once they have grown.
 
 use crate::mesh::mass::mass_properties;
 use crate::mesh::TriMesh;
@@ -71,10 +79,11 @@ pub struct ConvexPolyhedron {
     pub bounding_radius: Real,
     /// Centroid of the solid (an interior point; centre of the bounding sphere).
     pub centre: Vec3,
-    /// Faces around each vertex: those of vertex v are `vertex_faces[vertex_faces_start[v]..
-    /// vertex_faces_start[v + 1]]`, in increasing order.
-    vertex_faces: Vec<u32>,
-    vertex_faces_start: Vec<u32>,
+    /// Vertex graph (see [`Graph`]): the neighbours of vertex v are `nbr[start[v]..start[v + 1]]`
+    /// and `lab` holds the face between consecutive ones (the faces around v).
+    start: Vec<u32>,
+    nbr: Vec<u32>,
+    lab: Vec<u32>,
 }
 
 impl ConvexPolyhedron {
@@ -283,25 +292,15 @@ impl ConvexPolyhedron {
             });
         }
         let bounding_radius = vertices.iter().map(|v| v.distance(centre)).fold(0.0, Real::max);
-        let mut pairs: Vec<(u32, u32)> = Vec::new();
-        for (f, face) in faces.iter().enumerate() {
-            pairs.extend(face.vertices.iter().map(|&v| (v, f as u32)));
-        }
-        pairs.sort_unstable();
-        let mut vertex_faces_start = vec![0u32; vertices.len() + 1];
-        for &(v, _) in &pairs {
-            vertex_faces_start[v as usize + 1] += 1;
-        }
-        for v in 0..vertices.len() {
-            vertex_faces_start[v + 1] += vertex_faces_start[v];
-        }
+        let (start, nbr, lab) = vertex_graph(vertices.len(), &faces)?;
         Ok(ConvexPolyhedron {
             vertices,
             faces,
             bounding_radius,
             centre,
-            vertex_faces: pairs.into_iter().map(|p| p.1).collect(),
-            vertex_faces_start,
+            start,
+            nbr,
+            lab,
         })
     }
 }
@@ -326,11 +325,10 @@ pub struct Overlap {
 /// Early exits, in order: bounding spheres; B's bounding sphere against every face plane of A,
 /// and B's exact support against the face plane of A that faces it most; both bodies' exact
 /// supports along the line of centres u (separating-axis tests on those axes). Then P lies in the
-/// slab lo ≤ u·x ≤ hi (lo: B's lowest point along u, hi: A's highest): only the faces of A
-/// reaching above lo are loaded, and cut first by the plane u·x = lo; only the faces of B reaching
-/// below hi are clipped by, the deepest first, each skipped when its plane misses the bounding
-/// sphere of the piece left, and ending the search when the piece lies wholly outside it (the
-/// face-normal test on B's side). Edge–edge axes are not tested apart: the clipping finds those
+/// slab lo ≤ u·x ≤ hi (lo: B's lowest point along u, hi: A's highest): A is cut first by the plane
+/// u·x = lo, straight from its own graph; only the faces of B reaching below hi are clipped by,
+/// the deepest first, each skipped when its plane misses the bounding sphere of the piece left,
+/// and ending the search when the piece lies wholly outside it (the face-normal test on B's side). Edge–edge axes are not tested apart: the clipping finds those
 /// separations itself (the piece vanishes).
 pub fn overlap_convex(a: &ConvexPolyhedron, b: &ConvexPolyhedron, q: Quat, t: Vec3) -> Option<Overlap> {
     CLIPPER.with(|c| {
@@ -361,28 +359,122 @@ thread_local! {
     static CLIPPER: RefCell<Clipper> = RefCell::new(Clipper::default());
 }
 
-/// Which body's surface a face of the clipped polyhedron lies on.
+/// (start, nbr, lab) of a [`Graph`].
+type Adjacency = (Vec<u32>, Vec<u32>, Vec<u32>);
+
+/// The vertex graph of a polyhedron from its faces (corners counter-clockwise seen from outside),
+/// as (start, nbr, lab) of a [`Graph`]; `Err` if the faces around some corner do not close into
+/// one fan (not a closed 2-manifold).
+fn vertex_graph(nv: usize, faces: &[Face]) -> Result<Adjacency, String> {
+    // (v, p, w, f): face f passes p → v → w.
+    let mut rec: Vec<(u32, u32, u32, u32)> = Vec::new();
+    for (f, face) in faces.iter().enumerate() {
+        let c = &face.vertices;
+        let m = c.len();
+        for k in 0..m {
+            rec.push((c[k], c[(k + m - 1) % m], c[(k + 1) % m], f as u32));
+        }
+    }
+    rec.sort_unstable();
+    let (mut start, mut nbr, mut lab) = (vec![0u32], Vec::with_capacity(rec.len()), Vec::with_capacity(rec.len()));
+    let mut i = 0;
+    for v in 0..nv as u32 {
+        let s = i;
+        while i < rec.len() && rec[i].0 == v {
+            i += 1;
+        }
+        let around = &rec[s..i];
+        if around.len() < 3 {
+            return Err(format!("corner {v} lies on {} faces", around.len()));
+        }
+        // Around v, the face after f is the one entered from f's exit.
+        let first = around[0];
+        let mut cur = first;
+        for step in 0..around.len() {
+            if step > 0 && cur == first {
+                return Err(format!("the faces around corner {v} form more than one fan"));
+            }
+            nbr.push(cur.1);
+            lab.push(cur.3);
+            cur = match around.binary_search_by(|r| r.1.cmp(&cur.2)) {
+                Ok(j) => around[j],
+                Err(_) => return Err(format!("the faces around corner {v} do not close")),
+            };
+        }
+        if cur != first {
+            return Err(format!("the faces around corner {v} do not close"));
+        }
+        start.push(nbr.len() as u32);
+    }
+    Ok((start, nbr, lab))
+}
+
+/// Vertex graph of a convex polyhedron (any vertex degree; the representation of Powell & Abel's
+/// r3d, "An exact, conservative remapping scheme", J. Comput. Phys. 2015, extended to vertices of
+/// any degree and with face labels). Vertex v's neighbours are `nbr[start[v]..start[v + 1]]`,
+/// ordered so that walking along a face from neighbour i into v leaves v towards neighbour i + 1
+/// (cyclically), and `lab[start[v] + i]` is that face's label (in a body's own graph, the index
+/// of the face; in the working polyhedron, the index of its plane in `Clipper::tab`). Each face is thus walked
+/// counter-clockwise seen from outside, and the directed edge v → `nbr[start[v] + i]` lies on
+/// face `lab[start[v] + i − 1]`. Clipping never splits a vertex: a kept vertex keeps its degree
+/// (a removed neighbour becomes the new vertex on that edge), a new vertex has degree 3.
+#[derive(Clone, Debug, Default)]
+struct Graph {
+    pos: Vec<Vec3>,
+    start: Vec<u32>,
+    nbr: Vec<u32>,
+    lab: Vec<u32>,
+}
+
+/// A graph to clip from: the working polyhedron or a body's own (its vertices and adjacency).
+#[derive(Clone, Copy)]
+struct Src<'a> {
+    pos: &'a [Vec3],
+    start: &'a [u32],
+    nbr: &'a [u32],
+    lab: &'a [u32],
+}
+
+impl<'a> Src<'a> {
+    fn of_body(a: &'a ConvexPolyhedron) -> Self {
+        Src {
+            pos: &a.vertices,
+            start: &a.start,
+            nbr: &a.nbr,
+            lab: &a.lab,
+        }
+    }
+
+    fn of_graph(g: &'a Graph) -> Self {
+        Src {
+            pos: &g.pos,
+            start: &g.start,
+            nbr: &g.nbr,
+            lab: &g.lab,
+        }
+    }
+}
+
+/// The plane of a face of the working polyhedron, in A's frame, and its weight in S.
+#[derive(Clone, Copy, Debug)]
+struct FacePlane {
+    normal: Vec3,
+    offset: Real,
+    /// Weight of the face's area in S: 0 for a face of A, 1 for a face of B (or the virtual
+    /// plane), 1/2 for a face of A coplanar with one of B with the same orientation (on both
+    /// surfaces).
+    weight: Real,
+}
+
+/// What a cutting plane is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Tag {
-    /// Face `k` of A.
-    A(u32),
-    /// Face `k` of B (0 for a half-space).
-    B(u32),
-    /// A face of A coplanar with a face of B, same orientation: on both surfaces.
-    Shared,
+enum Plane {
+    /// A face plane of B (or the half-space's plane): faces of A lying in it with the same
+    /// orientation become shared.
+    B,
     /// The plane near B's support plane, normal to the line of centres, that bounds the search
     /// first (clipped away by B's planes: no face of P keeps it).
     Virtual,
-}
-
-/// A face of the polyhedron being clipped: `len` corner indices from `start` in the index
-/// buffer; its plane normal (A's or B's, in A's frame).
-#[derive(Clone, Copy, Debug)]
-struct WFace {
-    start: u32,
-    len: u32,
-    tag: Tag,
-    normal: Vec3,
 }
 
 enum Clip {
@@ -394,80 +486,303 @@ enum Clip {
     Empty,
 }
 
-/// Scratch buffers of the clipping (double-buffered; reused between calls).
+/// Scratch of [`cut`] (only grown).
+#[derive(Default)]
+struct CutScratch {
+    kept: Vec<u32>,
+    remap: Vec<u32>,
+    /// New vertices: (kept vertex, removed vertex, slot of the edge).
+    fresh: Vec<[u32; 3]>,
+    /// Per face label: the new vertex where the face's kept part ends.
+    exit: Vec<u32>,
+}
+
+/// Keeps the part of `src` where `d ≤ 0` (`d`: snapped signed distances to the cutting plane),
+/// writing it, compacted, into `dst`; labels pass through `lab_of` (into `0..n_labels`), the cap
+/// gets label `cap`. Every edge from a kept vertex to a removed one gets a new vertex (at the
+/// kept vertex itself when that lies on the plane, so the graph never changes shape), and the new
+/// vertices are linked into the cap: along each cut face, from the new vertex where its kept part
+/// begins to the one where it ends. Those are matched by face label; should a face's kept part
+/// come in several pieces (possible only through the tolerance), walking each face from one new
+/// vertex through the kept ones to the next does it instead (r3d's rule). Any kept subset gives a
+/// consistent closed graph.
+fn cut(
+    src: Src,
+    d: &[Real],
+    cap: u32,
+    n_labels: usize,
+    dst: &mut Graph,
+    sc: &mut CutScratch,
+    mut lab_of: impl FnMut(u32) -> u32,
+) {
+    let nv = src.pos.len();
+    let CutScratch {
+        kept,
+        remap,
+        fresh,
+        exit,
+    } = sc;
+    if kept.len() < nv {
+        kept.resize(nv, 0);
+        remap.resize(nv, 0);
+    }
+    if fresh.len() < src.nbr.len() {
+        fresh.resize(src.nbr.len(), [0; 3]);
+    }
+    if exit.len() < n_labels {
+        exit.resize(n_labels, 0);
+    }
+    // Branch-free compaction: kept vertices in order, and their new indices.
+    let mut nk = 0usize;
+    for (v, &dv) in d[..nv].iter().enumerate() {
+        kept[nk] = v as u32;
+        remap[v] = nk as u32;
+        nk += (dv <= 0.0) as usize;
+    }
+    dst.pos.clear();
+    dst.start.clear();
+    dst.nbr.clear();
+    dst.lab.clear();
+    let mut nf = 0usize;
+    for &v in &kept[..nk] {
+        let v = v as usize;
+        dst.pos.push(src.pos[v]);
+        dst.start.push(dst.nbr.len() as u32);
+        for i in src.start[v] as usize..src.start[v + 1] as usize {
+            let w = src.nbr[i];
+            let out = d[w as usize] > 0.0;
+            // remap[w], or the next new vertex where w is removed (branch-free select).
+            let (r, x) = (remap[w as usize], (nk + nf) as u32);
+            dst.nbr.push(r ^ ((r ^ x) & 0u32.wrapping_sub(out as u32)));
+            dst.lab.push(lab_of(src.lab[i]));
+            fresh[nf] = [v as u32, w, i as u32];
+            nf += out as usize;
+        }
+    }
+    exit[..n_labels].fill(u32::MAX);
+    let mut pieces = false;
+    for (j, &[v, w, i]) in fresh[..nf].iter().enumerate() {
+        let (v, w, i) = (v as usize, w as usize, i as usize);
+        let (dv, dw) = (d[v], d[w]);
+        let (pv, pw) = (src.pos[v], src.pos[w]);
+        dst.pos.push(pv + (pw - pv) * (dv / (dv - dw)));
+        dst.start.push(dst.nbr.len() as u32);
+        // Slot 0: the kept end; 1 and 2: the cap neighbours (linked below). Faces: entered from
+        // the kept end, the one before the edge at v (its kept part ends here); from the cap,
+        // the one after it (its kept part begins here).
+        let (s, e) = (src.start[v] as usize, src.start[v + 1] as usize);
+        let prev = i.wrapping_sub(1).wrapping_add((i == s) as usize * (e - s));
+        let (ends, begins) = (lab_of(src.lab[prev]), lab_of(src.lab[i]));
+        dst.nbr.extend_from_slice(&[remap[v], u32::MAX, u32::MAX]);
+        dst.lab.extend_from_slice(&[ends, cap, begins]);
+        let slot = &mut exit[ends as usize];
+        pieces |= *slot != u32::MAX;
+        *slot = (nk + j) as u32;
+    }
+    dst.start.push(dst.nbr.len() as u32);
+    let nk = nk as u32;
+    if !pieces {
+        for x in nk..dst.pos.len() as u32 {
+            let sx = dst.start[x as usize] as usize;
+            let z = exit[dst.lab[sx + 2] as usize];
+            dst.nbr[sx + 2] = z;
+            dst.nbr[dst.start[z as usize] as usize + 1] = x;
+        }
+        return;
+    }
+    for x in nk..dst.pos.len() as u32 {
+        let (mut prev, mut cur) = (x, dst.nbr[dst.start[x as usize] as usize]);
+        while cur < nk {
+            let (s, e) = (dst.start[cur as usize] as usize, dst.start[cur as usize + 1] as usize);
+            let mut j = s;
+            while dst.nbr[j] != prev {
+                j += 1;
+            }
+            let next = if j + 1 == e { dst.nbr[s] } else { dst.nbr[j + 1] };
+            prev = cur;
+            cur = next;
+        }
+        dst.nbr[dst.start[x as usize] as usize + 2] = cur;
+        dst.nbr[dst.start[cur as usize] as usize + 1] = x;
+    }
+}
+
+/// Scratch buffers of the clipping (reused between calls).
 #[derive(Default)]
 struct Clipper {
-    verts: Vec<Vec3>,
-    idx: Vec<u32>,
-    faces: Vec<WFace>,
-    verts2: Vec<Vec3>,
-    idx2: Vec<u32>,
-    faces2: Vec<WFace>,
-    /// Per new vertex: on the cutting plane.
-    on: Vec<bool>,
-    dist: Vec<Real>,
-    remap: Vec<u32>,
-    /// Crossing edges (lo, hi) → new vertex.
-    cross: Vec<(u32, u32, u32)>,
-    /// Directed boundary edges of the cap.
-    cap: Vec<(u32, u32)>,
-    cap_used: Vec<bool>,
-    /// Faces of B to clip by.
+    /// The polyhedron being clipped, and the buffer the next cut writes into.
+    g: Graph,
+    spare: Graph,
+    /// Planes of the working polyhedron's faces (its labels index this).
+    tab: Vec<FacePlane>,
+    /// Face k of A is `tab[a_slot[k]]` when `a_mark[k] == stamp`.
+    a_slot: Vec<u32>,
+    a_mark: Vec<u32>,
+    /// Snapped signed distances of the vertices to the cutting plane.
+    d: Vec<Real>,
+    scratch: CutScratch,
+    /// Faces of B to clip by, and a stamp per face of B against listing one twice.
     planes: Vec<u32>,
-    /// Faces of A to load.
-    cand: Vec<u32>,
+    mark: Vec<u32>,
+    stamp: u32,
     /// Planes of B by depth.
     order: Vec<(Real, u32)>,
 }
 
 impl Clipper {
-    /// Loads A as the polyhedron to clip.
-    fn load(&mut self, a: &ConvexPolyhedron) {
-        self.verts.clear();
-        self.verts.extend_from_slice(&a.vertices);
-        self.idx.clear();
-        self.faces.clear();
-        for k in 0..a.faces.len() {
-            self.push_face_of(a, k);
+    /// Starts a new pair: fresh stamp, empty plane table.
+    fn begin(&mut self, a_faces: usize, b_faces: usize) {
+        self.stamp = self.stamp.wrapping_add(1);
+        if self.stamp == 0 {
+            self.mark.fill(0);
+            self.a_mark.fill(0);
+            self.stamp = 1;
         }
+        if self.mark.len() < b_faces {
+            self.mark.resize(b_faces, 0);
+        }
+        if self.a_mark.len() < a_faces {
+            self.a_mark.resize(a_faces, 0);
+            self.a_slot.resize(a_faces, 0);
+        }
+        self.tab.clear();
     }
 
-    /// Loads the faces of A listed in `self.cand`, with just their corners.
-    fn load_faces(&mut self, a: &ConvexPolyhedron) {
-        self.verts.clear();
-        self.idx.clear();
-        self.faces.clear();
-        self.remap.clear();
-        self.remap.resize(a.vertices.len(), u32::MAX);
-        for &k in &self.cand {
-            let f = &a.faces[k as usize];
-            self.faces.push(WFace {
-                start: self.idx.len() as u32,
-                len: f.vertices.len() as u32,
-                tag: Tag::A(k),
-                normal: f.normal,
-            });
-            for &v in &f.vertices {
-                let r = &mut self.remap[v as usize];
-                if *r == u32::MAX {
-                    *r = self.verts.len() as u32;
-                    self.verts.push(a.vertices[v as usize]);
+    /// Loads A whole as the polyhedron to clip (after [`Self::begin`]).
+    fn load(&mut self, a: &ConvexPolyhedron) {
+        self.g.pos.clear();
+        self.g.pos.extend_from_slice(&a.vertices);
+        self.g.start.clear();
+        self.g.start.extend_from_slice(&a.start);
+        self.g.nbr.clear();
+        self.g.nbr.extend_from_slice(&a.nbr);
+        self.tab.clear();
+        self.tab.extend(a.faces.iter().map(|f| FacePlane {
+            normal: f.normal,
+            offset: f.offset,
+            weight: 0.0,
+        }));
+        self.g.lab.clear();
+        self.g.lab.extend_from_slice(&a.lab);
+    }
+
+    /// Snapped signed distances of `pos` to the plane n·x = o into `self.d`: (inside, outside)
+    /// counts.
+    fn distances(d: &mut Vec<Real>, pos: &[Vec3], n: Vec3, o: Real, eps: Real) -> (usize, usize) {
+        d.clear();
+        let (mut n_in, mut n_out) = (0usize, 0usize);
+        for p in pos {
+            let x = n.dot(*p) - o;
+            let x = if x.abs() <= eps { 0.0 } else { x };
+            n_in += (x < 0.0) as usize;
+            n_out += (x > 0.0) as usize;
+            d.push(x);
+        }
+        (n_in, n_out)
+    }
+
+    /// Loads A cut by the plane n·x = o (keeping n·x ≤ o) in one pass from A's own graph (after
+    /// [`Self::begin`]).
+    fn load_cut(&mut self, a: &ConvexPolyhedron, n: Vec3, o: Real, kind: Plane, eps: Real) -> Clip {
+        let (n_in, n_out) = Self::distances(&mut self.d, &a.vertices, n, o, eps);
+        if n_out == 0 {
+            self.load(a);
+            if n_in < a.vertices.len() && kind == Plane::B {
+                self.mark_shared(n);
+            }
+            return Clip::Unchanged;
+        }
+        if n_in == 0 {
+            return Clip::Empty;
+        }
+        self.tab.clear();
+        self.tab.push(FacePlane {
+            normal: n,
+            offset: o,
+            weight: 1.0,
+        });
+        let Clipper {
+            g,
+            tab,
+            a_slot,
+            a_mark,
+            stamp,
+            d,
+            scratch,
+            ..
+        } = self;
+        // Only the faces of A that are left enter the plane table.
+        let lab_of = |k: u32| {
+            let k = k as usize;
+            if a_mark[k] != *stamp {
+                a_mark[k] = *stamp;
+                a_slot[k] = tab.len() as u32;
+                let f = &a.faces[k];
+                tab.push(FacePlane {
+                    normal: f.normal,
+                    offset: f.offset,
+                    weight: 0.0,
+                });
+            }
+            a_slot[k]
+        };
+        cut(Src::of_body(a), d, 0, a.faces.len() + 1, g, scratch, lab_of);
+        Clip::Cut
+    }
+
+    /// Clips the current polyhedron by the plane n·x = o (keeping n·x ≤ o).
+    fn clip(&mut self, n: Vec3, o: Real, kind: Plane, eps: Real) -> Clip {
+        let (n_in, n_out) = Self::distances(&mut self.d, &self.g.pos, n, o, eps);
+        if n_out == 0 {
+            if n_in < self.g.pos.len() && kind == Plane::B {
+                self.mark_shared(n);
+            }
+            return Clip::Unchanged;
+        }
+        if n_in == 0 {
+            return Clip::Empty;
+        }
+        let cap = self.tab.len() as u32;
+        self.tab.push(FacePlane {
+            normal: n,
+            offset: o,
+            weight: 1.0,
+        });
+        cut(
+            Src::of_graph(&self.g),
+            &self.d,
+            cap,
+            self.tab.len(),
+            &mut self.spare,
+            &mut self.scratch,
+            |l| l,
+        );
+        std::mem::swap(&mut self.g, &mut self.spare);
+        Clip::Cut
+    }
+
+    /// After a plane that cut nothing but touched vertices (`self.d` zero there): faces of A lying
+    /// in it with the same orientation are on both surfaces.
+    fn mark_shared(&mut self, n: Vec3) {
+        let g = &self.g;
+        for v in 0..g.pos.len() {
+            if self.d[v] != 0.0 {
+                continue;
+            }
+            for i in g.start[v] as usize..g.start[v + 1] as usize {
+                let l = g.lab[i];
+                let f = self.tab[l as usize];
+                if f.weight != 0.0 || f.normal.dot(n) <= 0.0 {
+                    continue;
                 }
-                self.idx.push(*r);
+                // All corners of face l on the plane?
+                let on = (0..g.pos.len())
+                    .all(|w| self.d[w] == 0.0 || !g.lab[g.start[w] as usize..g.start[w + 1] as usize].contains(&l));
+                if on {
+                    self.tab[l as usize].weight = 0.5;
+                }
             }
         }
-    }
-
-    /// Appends face k of A to the polyhedron being clipped.
-    fn push_face_of(&mut self, a: &ConvexPolyhedron, k: usize) {
-        let f = &a.faces[k];
-        self.faces.push(WFace {
-            start: self.idx.len() as u32,
-            len: f.vertices.len() as u32,
-            tag: Tag::A(k as u32),
-            normal: f.normal,
-        });
-        self.idx.extend_from_slice(&f.vertices);
     }
 
     /// Clips A by all of B's planes; false when the overlap is empty.
@@ -503,10 +818,9 @@ impl Clipper {
 
         // The slab along the line of centres u where both bodies reach: lo = B's lowest point
         // along u, hi = A's highest (a separating-axis test on u too). P lies in lo ≤ u·x ≤ hi.
-        // - Only faces of A with a corner above lo can bound P: load just those, and clip first
-        //   by the plane u·x = lo (moved VIRTUAL_MARGIN away from B, so that it never passes
-        //   through a vertex of P: B's planes then clip its face away entirely). The piece of A
-        //   left is small for the planes of B.
+        // - A is cut first by the plane u·x = lo (moved VIRTUAL_MARGIN away from B, so that it
+        //   never passes through a vertex of P: B's planes then clip its face away entirely),
+        //   straight from A's own graph: the piece left is small for the planes of B.
         // - Only faces of B with a corner below hi can bound P: clip by just those. (Where B's
         //   face k misses the half-space u·x ≤ hi, its plane is redundant for B ∩ {u·x ≤ hi} as
         //   long as that is not empty, and A lies in it; removing such planes one at a time
@@ -518,45 +832,32 @@ impl Clipper {
         let margin = VIRTUAL_MARGIN * ra.min(rb);
         let ub = qi * u;
         let ut = u.dot(t);
-        self.dist.clear();
-        let mut hi = Real::NEG_INFINITY;
-        for p in &a.vertices {
-            let h = u.dot(*p);
-            hi = hi.max(h);
-            self.dist.push(h);
-        }
+        let hi = a.vertices.iter().map(|p| u.dot(*p)).fold(Real::NEG_INFINITY, Real::max);
+        self.begin(a.faces.len(), b.faces.len());
         let mut lo = Real::INFINITY;
         self.planes.clear();
         for (v, p) in b.vertices.iter().enumerate() {
             let h = ub.dot(*p) + ut;
             lo = lo.min(h);
             if h <= hi + margin {
-                let (s, e) = (b.vertex_faces_start[v] as usize, b.vertex_faces_start[v + 1] as usize);
-                self.planes.extend_from_slice(&b.vertex_faces[s..e]);
+                for &k in &b.lab[b.start[v] as usize..b.start[v + 1] as usize] {
+                    if self.mark[k as usize] != self.stamp {
+                        self.mark[k as usize] = self.stamp;
+                        self.planes.push(k);
+                    }
+                }
             }
         }
         if hi - lo <= eps {
             return false;
         }
-        self.planes.sort_unstable();
-        self.planes.dedup();
         let lo = lo - margin;
-        self.cand.clear();
-        for v in 0..a.vertices.len() {
-            if self.dist[v] >= lo - eps {
-                let (s, e) = (a.vertex_faces_start[v] as usize, a.vertex_faces_start[v + 1] as usize);
-                self.cand.extend_from_slice(&a.vertex_faces[s..e]);
-            }
-        }
-        self.cand.sort_unstable();
-        self.cand.dedup();
-        self.load_faces(a);
-        if let Clip::Empty = self.clip(-u, -lo, Tag::Virtual, eps) {
+        if let Clip::Empty = self.load_cut(a, -u, -lo, Plane::Virtual, eps) {
             return false;
         }
 
         // Those planes of B that reach the piece's bounding sphere (tested in B's frame,
-        // rotating only those that pass); the sphere shrinks with every cut.
+        // rotating only those that pass), the deepest first; the sphere shrinks with every cut.
         let (mut cc, mut cr) = self.bounding_sphere();
         let mut cc_b = qi * (cc - t);
         let rot = DMat3::from_quat(q);
@@ -565,8 +866,16 @@ impl Clipper {
             let f = &b.faces[k as usize];
             self.order.push((f.normal.dot(cc_b) - f.offset, k));
         }
-        self.order
-            .sort_unstable_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
+        // The deepest first (it cuts most), the others as listed.
+        let mut deepest = 0;
+        for i in 1..self.order.len() {
+            if self.order[i].0 > self.order[deepest].0 {
+                deepest = i;
+            }
+        }
+        if !self.order.is_empty() {
+            self.order.swap(0, deepest);
+        }
         for i in 0..self.order.len() {
             let k = self.order[i].1 as usize;
             let f = &b.faces[k];
@@ -579,7 +888,7 @@ impl Clipper {
             }
             let n = rot * f.normal;
             let o = f.offset + n.dot(t);
-            match self.clip(n, o, Tag::B(k as u32), eps) {
+            match self.clip(n, o, Plane::B, eps) {
                 Clip::Empty => return false,
                 Clip::Unchanged => {}
                 Clip::Cut => {
@@ -603,265 +912,65 @@ impl Clipper {
         if s - a.bounding_radius > -eps {
             return false;
         }
+        self.begin(a.faces.len(), 0);
         if s + a.bounding_radius < -eps {
             self.load(a);
             return true;
         }
-        // Only the faces with a corner in the half-space.
-        self.cand.clear();
-        for (v, p) in a.vertices.iter().enumerate() {
-            if n.dot(*p) - d <= eps {
-                let (s, e) = (a.vertex_faces_start[v] as usize, a.vertex_faces_start[v + 1] as usize);
-                self.cand.extend_from_slice(&a.vertex_faces[s..e]);
-            }
-        }
-        if self.cand.is_empty() {
-            return false;
-        }
-        self.cand.sort_unstable();
-        self.cand.dedup();
-        self.load_faces(a);
-        !matches!(self.clip(n, d, Tag::B(0), eps), Clip::Empty)
+        !matches!(self.load_cut(a, n, d, Plane::B, eps), Clip::Empty)
     }
 
     /// Centre (vertex mean) and radius of a sphere holding the current polyhedron.
     fn bounding_sphere(&self) -> (Vec3, Real) {
-        // Over all of `verts` (a lingering unused vertex only makes the bound looser).
-        let c = self.verts.iter().copied().sum::<Vec3>() / self.verts.len() as Real;
-        let mut r2: Real = 0.0;
-        for v in &self.verts {
-            let d2 = v.distance_squared(c);
-            if d2 > r2 {
-                r2 = d2;
-            }
+        // Around the bounding box: one pass of min/max.
+        let (mut lo, mut hi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
+        for v in &self.g.pos {
+            lo = lo.min(*v);
+            hi = hi.max(*v);
         }
-        (c, r2.sqrt())
+        (0.5 * (lo + hi), 0.5 * (hi - lo).length())
     }
 
-    /// Mean of the face corners (with repetition): a point inside the convex polyhedron, so that
-    /// the fan of tetrahedra from it has no cancellation (a kept vertex whose faces were all
-    /// dropped may linger in `verts`, far away).
-    fn corner_mean(&self) -> Vec3 {
-        self.idx.iter().map(|&v| self.verts[v as usize]).sum::<Vec3>() / self.idx.len().max(1) as Real
-    }
-
-    /// Clips the current polyhedron by the plane n·x = o (keeping n·x ≤ o); the cap gets `tag`.
-    fn clip(&mut self, n: Vec3, o: Real, tag: Tag, eps: Real) -> Clip {
-        let Clipper {
-            verts,
-            idx,
-            faces,
-            verts2,
-            idx2,
-            faces2,
-            on,
-            dist,
-            remap,
-            cross,
-            cap,
-            cap_used,
-            ..
-        } = self;
-        dist.clear();
-        let (mut n_in, mut n_out) = (0usize, 0usize);
-        for v in verts.iter() {
-            let mut d = n.dot(*v) - o;
-            if d.abs() <= eps {
-                d = 0.0;
-            } else if d < 0.0 {
-                n_in += 1;
-            } else {
-                n_out += 1;
+    /// Calls `f(label, v, w)` for every directed edge v → w of the current polyhedron, with the
+    /// label of the face it bounds (each face's edges counter-clockwise seen from outside).
+    fn for_each_edge(&self, mut f: impl FnMut(u32, Vec3, Vec3)) {
+        let g = &self.g;
+        for v in 0..g.pos.len() {
+            let (s, e) = (g.start[v] as usize, g.start[v + 1] as usize);
+            let mut l = g.lab[e - 1];
+            for i in s..e {
+                f(l, g.pos[v], g.pos[g.nbr[i] as usize]);
+                l = g.lab[i];
             }
-            dist.push(d);
-        }
-        if n_out == 0 {
-            if n_in < verts.len() && tag != Tag::Virtual {
-                // Faces of A lying in the plane, same orientation: on both surfaces.
-                for f in faces.iter_mut() {
-                    if matches!(f.tag, Tag::A(_))
-                        && f.normal.dot(n) > 0.0
-                        && idx[f.start as usize..(f.start + f.len) as usize]
-                            .iter()
-                            .all(|&v| dist[v as usize] == 0.0)
-                    {
-                        f.tag = Tag::Shared;
-                    }
-                }
-            }
-            return Clip::Unchanged;
-        }
-        if n_in == 0 {
-            return Clip::Empty;
-        }
-
-        // Kept vertices keep their order.
-        verts2.clear();
-        on.clear();
-        remap.clear();
-        for (v, &d) in verts.iter().zip(dist.iter()) {
-            if d <= 0.0 {
-                remap.push(verts2.len() as u32);
-                verts2.push(*v);
-                on.push(d == 0.0);
-            } else {
-                remap.push(u32::MAX);
-            }
-        }
-
-        cross.clear();
-        idx2.clear();
-        faces2.clear();
-        cap.clear();
-        for f in faces.iter() {
-            let start = idx2.len();
-            let face = &idx[f.start as usize..(f.start + f.len) as usize];
-            let mut vb = face[face.len() - 1];
-            let mut db = dist[vb as usize];
-            for &next in face {
-                let (va, da) = (vb, db);
-                vb = next;
-                db = dist[vb as usize];
-                if da <= 0.0 {
-                    idx2.push(remap[va as usize]);
-                }
-                if (da < 0.0 && db > 0.0) || (da > 0.0 && db < 0.0) {
-                    let key = (va.min(vb), va.max(vb));
-                    let x = match cross.iter().find(|c| (c.0, c.1) == key) {
-                        Some(c) => c.2,
-                        None => {
-                            let (vi, vo, di, dn) = if da < 0.0 { (va, vb, da, db) } else { (vb, va, db, da) };
-                            let (pi, po) = (verts[vi as usize], verts[vo as usize]);
-                            let p = pi + (po - pi) * (di / (di - dn));
-                            let x = verts2.len() as u32;
-                            verts2.push(p);
-                            on.push(true);
-                            cross.push((key.0, key.1, x));
-                            x
-                        }
-                    };
-                    idx2.push(x);
-                }
-            }
-            let m = idx2.len() - start;
-            if m < 3 {
-                idx2.truncate(start);
-                continue;
-            }
-            let mut tag_f = f.tag;
-            let corners = &idx2[start..];
-            if matches!(tag_f, Tag::A(_))
-                && tag != Tag::Virtual
-                && f.normal.dot(n) > 0.0
-                && corners.iter().all(|&v| on[v as usize])
-            {
-                tag_f = Tag::Shared;
-            }
-            let mut u = corners[m - 1];
-            for &w in corners {
-                if on[u as usize] && on[w as usize] {
-                    cap.push((w, u));
-                }
-                u = w;
-            }
-            faces2.push(WFace {
-                start: start as u32,
-                len: m as u32,
-                tag: tag_f,
-                normal: f.normal,
-            });
-        }
-
-        // Cap: the boundary edges in the plane, less pairs used both ways (an edge in the plane
-        // between two kept faces, or the rim of a face lying in the plane), chained into loops.
-        cap_used.clear();
-        cap_used.resize(cap.len(), false);
-        for i in 0..cap.len() {
-            if cap_used[i] {
-                continue;
-            }
-            let rev = (cap[i].1, cap[i].0);
-            if let Some(j) = (i + 1..cap.len()).find(|&j| !cap_used[j] && cap[j] == rev) {
-                cap_used[i] = true;
-                cap_used[j] = true;
-            }
-        }
-        for s in 0..cap.len() {
-            if cap_used[s] {
-                continue;
-            }
-            cap_used[s] = true;
-            let start = idx2.len();
-            let first = cap[s].0;
-            idx2.push(first);
-            let mut to = cap[s].1;
-            let mut closed = false;
-            loop {
-                if to == first {
-                    closed = true;
-                    break;
-                }
-                idx2.push(to);
-                match (0..cap.len()).find(|&j| !cap_used[j] && cap[j].0 == to) {
-                    Some(j) => {
-                        cap_used[j] = true;
-                        to = cap[j].1;
-                    }
-                    None => break,
-                }
-            }
-            let m = idx2.len() - start;
-            if closed && m >= 3 {
-                faces2.push(WFace {
-                    start: start as u32,
-                    len: m as u32,
-                    tag,
-                    normal: n,
-                });
-            } else {
-                idx2.truncate(start);
-            }
-        }
-
-        std::mem::swap(verts, verts2);
-        std::mem::swap(idx, idx2);
-        std::mem::swap(faces, faces2);
-        if faces.len() < 4 {
-            Clip::Empty
-        } else {
-            Clip::Cut
         }
     }
 
-    /// Volume, centroid and B-side vector area of the current polyhedron.
+    /// Volume, centroid and B-side vector area of the current polyhedron, face by face as
+    /// pyramids from an interior point r: over each face's edges, tetrahedra (r, c, v, w) with c
+    /// the foot of r on the face's plane.
     fn integrate(&self) -> Option<Overlap> {
-        if self.faces.is_empty() || self.verts.is_empty() {
+        if self.g.pos.is_empty() {
             return None;
         }
-        let r = self.corner_mean();
+        let r = self.g.pos.iter().copied().sum::<Vec3>() / self.g.pos.len() as Real;
         let mut vol6 = 0.0;
         let mut moment = Vec3::ZERO;
         let mut s = Vec3::ZERO;
-        for f in &self.faces {
-            let c = &self.idx[f.start as usize..(f.start + f.len) as usize];
-            let p0 = self.verts[c[0] as usize] - r;
-            let mut area2 = Vec3::ZERO;
-            for k in 1..c.len() - 1 {
-                let p1 = self.verts[c[k] as usize] - r;
-                let p2 = self.verts[c[k + 1] as usize] - r;
-                let cr = p1.cross(p2);
-                let v6 = p0.dot(cr);
-                vol6 += v6;
-                moment += v6 * (p0 + p1 + p2);
-                area2 += (p1 - p0).cross(p2 - p0);
-            }
-            let w = match f.tag {
-                Tag::A(_) => continue,
-                Tag::B(_) | Tag::Virtual => 0.5,
-                Tag::Shared => 0.25,
-            };
-            s += f.normal * (w * f.normal.dot(area2));
-        }
+        self.for_each_edge(|l, v, w| {
+            let FacePlane {
+                normal: n,
+                offset: o,
+                weight,
+            } = self.tab[l as usize];
+            let (pv, pw) = (v - r, w - r);
+            let c = n * (o - n.dot(r));
+            let cr = pv.cross(pw);
+            let v6 = c.dot(cr);
+            vol6 += v6;
+            moment += v6 * (c + pv + pw);
+            // Σ over a face's edges of v × w is twice its vector area.
+            s += n * (0.5 * weight * n.dot(cr));
+        });
         let volume = vol6 / 6.0;
         if !volume.is_finite() || volume <= 0.0 {
             return None;
@@ -952,20 +1061,15 @@ mod tests {
     /// Every face of A∩B with its tag, vector areas summed per kind: (A, B, Shared).
     fn per_kind_areas(c: &Clipper) -> (Vec3, Vec3, Vec3) {
         let (mut sa, mut sb, mut ss) = (Vec3::ZERO, Vec3::ZERO, Vec3::ZERO);
-        for f in &c.faces {
-            let ids = &c.idx[f.start as usize..(f.start + f.len) as usize];
-            let p0 = c.verts[ids[0] as usize];
-            let mut a2 = Vec3::ZERO;
-            for k in 1..ids.len() - 1 {
-                a2 += (c.verts[ids[k] as usize] - p0).cross(c.verts[ids[k + 1] as usize] - p0);
+        c.for_each_edge(|l, v, w| {
+            let FacePlane { normal: n, weight, .. } = c.tab[l as usize];
+            let a = n * (0.5 * n.dot(v.cross(w)));
+            match weight {
+                0.0 => sa += a,
+                1.0 => sb += a,
+                _ => ss += a,
             }
-            let v = f.normal * (0.5 * f.normal.dot(a2));
-            match f.tag {
-                Tag::A(_) => sa += v,
-                Tag::B(_) | Tag::Virtual => sb += v,
-                Tag::Shared => ss += v,
-            }
-        }
+        });
         (sa, sb, ss)
     }
 
@@ -1538,11 +1642,12 @@ mod tests {
     /// Reference: A clipped by every plane of B, no early exit, no restriction.
     fn overlap_by_all_planes(a: &ConvexPolyhedron, b: &ConvexPolyhedron, q: Quat, t: Vec3) -> Option<Overlap> {
         let mut c = Clipper::default();
+        c.begin(a.faces.len(), b.faces.len());
         c.load(a);
         let eps = CLIP_TOLERANCE * a.bounding_radius.min(b.bounding_radius);
-        for (k, f) in b.faces.iter().enumerate() {
+        for f in &b.faces {
             let n = q * f.normal;
-            if let Clip::Empty = c.clip(n, f.offset + n.dot(t), Tag::B(k as u32), eps) {
+            if let Clip::Empty = c.clip(n, f.offset + n.dot(t), Plane::B, eps) {
                 return None;
             }
         }

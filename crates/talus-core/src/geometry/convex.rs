@@ -418,12 +418,46 @@ fn vertex_graph(nv: usize, faces: &[Face]) -> Result<Adjacency, String> {
 /// counter-clockwise seen from outside, and the directed edge v → `nbr[start[v] + i]` lies on
 /// face `lab[start[v] + i − 1]`. Clipping never splits a vertex: a kept vertex keeps its degree
 /// (a removed neighbour becomes the new vertex on that edge), a new vertex has degree 3.
+///
+/// The buffers only grow: the graph is the first `nv` vertices (and `nv + 1` starts) and the
+/// first `ns` slots.
 #[derive(Clone, Debug, Default)]
 struct Graph {
     pos: Vec<Vec3>,
     start: Vec<u32>,
     nbr: Vec<u32>,
     lab: Vec<u32>,
+    nv: usize,
+    ns: usize,
+}
+
+impl Graph {
+    fn pos(&self) -> &[Vec3] {
+        &self.pos[..self.nv]
+    }
+
+    /// Room for `nv` vertices and `ns` slots.
+    fn reserve(&mut self, nv: usize, ns: usize) {
+        if self.pos.len() < nv {
+            self.pos.resize(nv, Vec3::ZERO);
+            self.start.resize(nv + 1, 0);
+        }
+        if self.nbr.len() < ns {
+            self.nbr.resize(ns, 0);
+            self.lab.resize(ns, 0);
+        }
+    }
+
+    /// A copy of `src`.
+    fn assign(&mut self, src: Src) {
+        let (nv, ns) = (src.pos.len(), src.nbr.len());
+        self.reserve(nv, ns);
+        self.pos[..nv].copy_from_slice(src.pos);
+        self.start[..=nv].copy_from_slice(src.start);
+        self.nbr[..ns].copy_from_slice(src.nbr);
+        self.lab[..ns].copy_from_slice(src.lab);
+        (self.nv, self.ns) = (nv, ns);
+    }
 }
 
 /// A graph to clip from: the working polyhedron or a body's own (its vertices and adjacency).
@@ -447,10 +481,10 @@ impl<'a> Src<'a> {
 
     fn of_graph(g: &'a Graph) -> Self {
         Src {
-            pos: &g.pos,
-            start: &g.start,
-            nbr: &g.nbr,
-            lab: &g.lab,
+            pos: &g.pos[..g.nv],
+            start: &g.start[..=g.nv],
+            nbr: &g.nbr[..g.ns],
+            lab: &g.lab[..g.ns],
         }
     }
 }
@@ -539,22 +573,24 @@ fn cut(
         remap[v] = nk as u32;
         nk += (dv <= 0.0) as usize;
     }
-    dst.pos.clear();
-    dst.start.clear();
-    dst.nbr.clear();
-    dst.lab.clear();
+    // At most every kept slot gets a new vertex, of 3 slots.
+    let m = src.nbr.len();
+    dst.reserve(nk + m, 4 * m);
+    let (mut nv2, mut ns) = (0usize, 0usize);
     let mut nf = 0usize;
     for &v in &kept[..nk] {
         let v = v as usize;
-        dst.pos.push(src.pos[v]);
-        dst.start.push(dst.nbr.len() as u32);
+        dst.pos[nv2] = src.pos[v];
+        dst.start[nv2] = ns as u32;
+        nv2 += 1;
         for i in src.start[v] as usize..src.start[v + 1] as usize {
             let w = src.nbr[i];
             let out = d[w as usize] > 0.0;
             // remap[w], or the next new vertex where w is removed (branch-free select).
             let (r, x) = (remap[w as usize], (nk + nf) as u32);
-            dst.nbr.push(r ^ ((r ^ x) & 0u32.wrapping_sub(out as u32)));
-            dst.lab.push(lab_of(src.lab[i]));
+            dst.nbr[ns] = r ^ ((r ^ x) & 0u32.wrapping_sub(out as u32));
+            dst.lab[ns] = lab_of(src.lab[i]);
+            ns += 1;
             fresh[nf] = [v as u32, w, i as u32];
             nf += out as usize;
         }
@@ -565,24 +601,27 @@ fn cut(
         let (v, w, i) = (v as usize, w as usize, i as usize);
         let (dv, dw) = (d[v], d[w]);
         let (pv, pw) = (src.pos[v], src.pos[w]);
-        dst.pos.push(pv + (pw - pv) * (dv / (dv - dw)));
-        dst.start.push(dst.nbr.len() as u32);
+        dst.pos[nv2] = pv + (pw - pv) * (dv / (dv - dw));
+        dst.start[nv2] = ns as u32;
+        nv2 += 1;
         // Slot 0: the kept end; 1 and 2: the cap neighbours (linked below). Faces: entered from
         // the kept end, the one before the edge at v (its kept part ends here); from the cap,
         // the one after it (its kept part begins here).
         let (s, e) = (src.start[v] as usize, src.start[v + 1] as usize);
         let prev = i.wrapping_sub(1).wrapping_add((i == s) as usize * (e - s));
         let (ends, begins) = (lab_of(src.lab[prev]), lab_of(src.lab[i]));
-        dst.nbr.extend_from_slice(&[remap[v], u32::MAX, u32::MAX]);
-        dst.lab.extend_from_slice(&[ends, cap, begins]);
+        dst.nbr[ns..ns + 3].copy_from_slice(&[remap[v], u32::MAX, u32::MAX]);
+        dst.lab[ns..ns + 3].copy_from_slice(&[ends, cap, begins]);
+        ns += 3;
         let slot = &mut exit[ends as usize];
         pieces |= *slot != u32::MAX;
         *slot = (nk + j) as u32;
     }
-    dst.start.push(dst.nbr.len() as u32);
+    dst.start[nv2] = ns as u32;
+    (dst.nv, dst.ns) = (nv2, ns);
     let nk = nk as u32;
     if !pieces {
-        for x in nk..dst.pos.len() as u32 {
+        for x in nk..dst.nv as u32 {
             let sx = dst.start[x as usize] as usize;
             let z = exit[dst.lab[sx + 2] as usize];
             dst.nbr[sx + 2] = z;
@@ -590,7 +629,7 @@ fn cut(
         }
         return;
     }
-    for x in nk..dst.pos.len() as u32 {
+    for x in nk..dst.nv as u32 {
         let (mut prev, mut cur) = (x, dst.nbr[dst.start[x as usize] as usize]);
         while cur < nk {
             let (s, e) = (dst.start[cur as usize] as usize, dst.start[cur as usize + 1] as usize);
@@ -650,20 +689,13 @@ impl Clipper {
 
     /// Loads A whole as the polyhedron to clip (after [`Self::begin`]).
     fn load(&mut self, a: &ConvexPolyhedron) {
-        self.g.pos.clear();
-        self.g.pos.extend_from_slice(&a.vertices);
-        self.g.start.clear();
-        self.g.start.extend_from_slice(&a.start);
-        self.g.nbr.clear();
-        self.g.nbr.extend_from_slice(&a.nbr);
+        self.g.assign(Src::of_body(a));
         self.tab.clear();
         self.tab.extend(a.faces.iter().map(|f| FacePlane {
             normal: f.normal,
             offset: f.offset,
             weight: 0.0,
         }));
-        self.g.lab.clear();
-        self.g.lab.extend_from_slice(&a.lab);
     }
 
     /// Snapped signed distances of `pos` to the plane n·x = o into `self.d`: (inside, outside)
@@ -732,9 +764,9 @@ impl Clipper {
 
     /// Clips the current polyhedron by the plane n·x = o (keeping n·x ≤ o).
     fn clip(&mut self, n: Vec3, o: Real, kind: Plane, eps: Real) -> Clip {
-        let (n_in, n_out) = Self::distances(&mut self.d, &self.g.pos, n, o, eps);
+        let (n_in, n_out) = Self::distances(&mut self.d, self.g.pos(), n, o, eps);
         if n_out == 0 {
-            if n_in < self.g.pos.len() && kind == Plane::B {
+            if n_in < self.g.nv && kind == Plane::B {
                 self.mark_shared(n);
             }
             return Clip::Unchanged;
@@ -765,7 +797,7 @@ impl Clipper {
     /// in it with the same orientation are on both surfaces.
     fn mark_shared(&mut self, n: Vec3) {
         let g = &self.g;
-        for v in 0..g.pos.len() {
+        for v in 0..g.nv {
             if self.d[v] != 0.0 {
                 continue;
             }
@@ -776,7 +808,7 @@ impl Clipper {
                     continue;
                 }
                 // All corners of face l on the plane?
-                let on = (0..g.pos.len())
+                let on = (0..g.nv)
                     .all(|w| self.d[w] == 0.0 || !g.lab[g.start[w] as usize..g.start[w + 1] as usize].contains(&l));
                 if on {
                     self.tab[l as usize].weight = 0.5;
@@ -924,7 +956,7 @@ impl Clipper {
     fn bounding_sphere(&self) -> (Vec3, Real) {
         // Around the bounding box: one pass of min/max.
         let (mut lo, mut hi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
-        for v in &self.g.pos {
+        for v in self.g.pos() {
             lo = lo.min(*v);
             hi = hi.max(*v);
         }
@@ -935,7 +967,7 @@ impl Clipper {
     /// label of the face it bounds (each face's edges counter-clockwise seen from outside).
     fn for_each_edge(&self, mut f: impl FnMut(u32, Vec3, Vec3)) {
         let g = &self.g;
-        for v in 0..g.pos.len() {
+        for v in 0..g.nv {
             let (s, e) = (g.start[v] as usize, g.start[v + 1] as usize);
             let mut l = g.lab[e - 1];
             for i in s..e {
@@ -949,10 +981,10 @@ impl Clipper {
     /// pyramids from an interior point r: over each face's edges, tetrahedra (r, c, v, w) with c
     /// the foot of r on the face's plane.
     fn integrate(&self) -> Option<Overlap> {
-        if self.g.pos.is_empty() {
+        if self.g.nv == 0 {
             return None;
         }
-        let r = self.g.pos.iter().copied().sum::<Vec3>() / self.g.pos.len() as Real;
+        let r = self.g.pos().iter().copied().sum::<Vec3>() / self.g.nv as Real;
         let mut vol6 = 0.0;
         let mut moment = Vec3::ZERO;
         let mut s = Vec3::ZERO;

@@ -18,7 +18,7 @@ use crate::geometry::{mesh_mesh, mesh_plane, sphere_plane, sphere_sphere};
 use crate::integrate;
 use crate::material::{Material, PairTable};
 use crate::math::Aabb;
-use crate::neighbor::verlet::{PairConst, SavedHistory, BLOCK};
+use crate::neighbor::verlet::{PairConst, SavedHistory};
 use crate::neighbor::{CellGrid, PairList, WallList};
 use crate::par;
 use crate::particles::Particles;
@@ -291,7 +291,7 @@ impl Simulation {
 
     /// Step 3 of §4.2: contact forces summed per particle, then gravity.
     ///
-    /// Particles are taken in fixed blocks of [`BLOCK`] (storage order, i.e. cell order). Pass 1
+    /// Particles are taken in fixed blocks (`PairList::block`: 8192 spheres, or 64 when there are mesh bodies; storage order, i.e. cell order). Pass 1
     /// (one task per block, in parallel): the block's pairs (those whose i is in the block) in
     /// list order, adding each contact's force to its particles in the block and leaving it in
     /// the pair's slot when j lies in a later block; then the block's wall contacts, then
@@ -326,6 +326,7 @@ impl Simulation {
             cut_sq: &pl.cut_sq,
             consts: &pl.consts,
             block_start: &pl.block_start,
+            block: pl.block(),
             walls: &wl.entries,
             wall_start: &wl.start,
         };
@@ -341,8 +342,9 @@ impl Simulation {
             wall_hist: &mut wl.hist,
             wall_active: &mut wl.active,
         };
-        let nb = n.div_ceil(BLOCK);
-        let parallel = !par::serial(n, BLOCK);
+        let block = lists.block;
+        let nb = n.div_ceil(block);
+        let parallel = !par::serial(n, block);
         let (pacc, wacc) = if nb == 0 {
             (Acc::default(), Acc::default())
         } else {
@@ -353,11 +355,11 @@ impl Simulation {
             let (slot, active) = (&self.pair_buf, &pl.active);
             let (cross, cross_start) = (&pl.cross, &pl.cross_start);
             let add = |(b, (f, t)): (usize, (&mut [Vec3], &mut [Vec3]))| {
-                if cross_start[b * BLOCK] == cross_start[b * BLOCK + f.len()] {
+                if cross_start[b * block] == cross_start[b * block + f.len()] {
                     return; // nothing reaches into this block (always so for the first)
                 }
                 for a in 0..f.len() {
-                    let q = b * BLOCK + a;
+                    let q = b * block + a;
                     for &k in &cross[cross_start[q] as usize..cross_start[q + 1] as usize] {
                         let k = k as usize;
                         if active[k] {
@@ -369,14 +371,14 @@ impl Simulation {
             };
             if parallel && !par::serial(n, par::STREAM_MIN) {
                 force
-                    .par_chunks_mut(BLOCK)
-                    .zip(torque.par_chunks_mut(BLOCK))
+                    .par_chunks_mut(block)
+                    .zip(torque.par_chunks_mut(block))
                     .enumerate()
                     .for_each(add);
             } else {
                 force
-                    .chunks_mut(BLOCK)
-                    .zip(torque.chunks_mut(BLOCK))
+                    .chunks_mut(block)
+                    .zip(torque.chunks_mut(block))
                     .enumerate()
                     .for_each(add);
             }
@@ -481,6 +483,8 @@ struct Lists<'a> {
     cut_sq: &'a [Real],
     consts: &'a [PairConst],
     block_start: &'a [u32],
+    /// Particles per block.
+    block: usize,
     walls: &'a [[u32; 2]],
     wall_start: &'a [u32],
 }
@@ -578,9 +582,9 @@ impl ForceCtx<'_> {
             return self.block(b0, d, l);
         }
         let mid = (b0 + b1) / 2;
-        let np = (mid - b0) * BLOCK;
+        let np = (mid - b0) * l.block;
         let nk = (l.block_start[mid] - l.block_start[b0]) as usize;
-        let nw = (l.wall_start[mid * BLOCK] - l.wall_start[b0 * BLOCK]) as usize;
+        let nw = (l.wall_start[mid * l.block] - l.wall_start[b0 * l.block]) as usize;
         let (lo, hi) = d.split(np, nk, nw);
         let (a, b) = if parallel {
             rayon::join(
@@ -596,7 +600,7 @@ impl ForceCtx<'_> {
     /// Pass 1 for one block: its pairs, its wall contacts, gravity.
     fn block(&self, b: usize, d: BlockData, l: &Lists) -> (Acc, Acc) {
         let n = self.p.len();
-        let (base, end) = (b * BLOCK, ((b + 1) * BLOCK).min(n));
+        let (base, end) = (b * l.block, ((b + 1) * l.block).min(n));
         let (k0, k1) = (l.block_start[b] as usize, l.block_start[b + 1] as usize);
         let BlockData {
             force,

@@ -1342,3 +1342,95 @@ fn icosahedron_pile_is_deterministic_and_contained() {
     print!("{out}");
     c.finish();
 }
+
+/// 144 icosahedra in a lattice, nearly touching, thrown at each other inside a box: one thread
+/// by single steps and two threads in fused batches end in the same bits. With mesh bodies the
+/// force stage works in blocks of `MESH_BLOCK` bodies, so this runs three blocks in parallel,
+/// with pairs crossing between them.
+#[test]
+fn icosahedron_bed_gives_the_same_bits_on_one_and_two_threads() {
+    let r = 0.005;
+    let shape = prepare(&icosphere(0, r), 4.0);
+    let s = Setup {
+        youngs_modulus: 2e7,
+        restitution: 0.5,
+        friction: 0.5,
+        model: MeshModel::Volumetric,
+        dt: 1e-5,
+        gravity: Vec3::new(0.0, -9.81, 0.0),
+        skin: 0.2 * r,
+    };
+    let (n, pitch) = ([6, 4, 6], 1.9 * r);
+    let half = 0.5 * n[0] as f64 * pitch;
+    let run = |threads: usize, batched: bool| {
+        let mut rng = Rng::new(7);
+        let mut sym = |a: f64| a * (2.0 * rng.uniform() - 1.0);
+        let mut bodies = Vec::new();
+        for ix in 0..n[0] {
+            for iy in 0..n[1] {
+                for iz in 0..n[2] {
+                    let pos = Vec3::new(
+                        (ix as f64 + 0.5) * pitch - half,
+                        (iy as f64 + 0.5) * pitch,
+                        (iz as f64 + 0.5) * pitch - half,
+                    );
+                    let q = Quat::from_xyzw(sym(1.0), sym(1.0), sym(1.0), 1.0).normalize();
+                    bodies.push(Body {
+                        pos,
+                        vel: Vec3::new(sym(0.3), sym(0.3), sym(0.3)),
+                        omega: Vec3::new(sym(30.0), sym(30.0), sym(30.0)),
+                        q_file: q,
+                    });
+                }
+            }
+        }
+        let walls = vec![
+            Wall::plane(Vec3::ZERO, Vec3::Y, 1),
+            Wall::plane(Vec3::new(-half, 0.0, 0.0), Vec3::X, 1),
+            Wall::plane(Vec3::new(half, 0.0, 0.0), -Vec3::X, 1),
+            Wall::plane(Vec3::new(0.0, 0.0, -half), Vec3::Z, 1),
+            Wall::plane(Vec3::new(0.0, 0.0, half), -Vec3::Z, 1),
+        ];
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut sim = mesh_sim(&shape, &bodies, &s, walls);
+            let mut contacts = 0;
+            if batched {
+                for k in [1, 90, 13, 196] {
+                    sim.advance(k);
+                    contacts += sim.stats().contacts;
+                }
+            } else {
+                for _ in 0..300 {
+                    sim.step();
+                    contacts += sim.stats().contacts;
+                }
+            }
+            assert!(sim.instability.is_none());
+            let p = &sim.particles;
+            let bits: Vec<Vec<u64>> = (0..p.len())
+                .map(|i| {
+                    let (x, v, w, q) = (p.pos[i], p.vel[i], p.omega[i], p.orient[i]);
+                    [x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z, q.x, q.y, q.z, q.w]
+                        .map(f64::to_bits)
+                        .to_vec()
+                })
+                .collect();
+            (bits, p.id.clone(), contacts, sim.stats().contacts)
+        })
+    };
+    let (a, ida, total, last_a) = run(1, false);
+    println!("{total} contacts over the run, {last_a} at the end");
+    let (b, idb, _, last_b) = run(2, true);
+    assert!(
+        a.len() > 2 * talus_core::neighbor::verlet::MESH_BLOCK,
+        "too few bodies for several blocks"
+    );
+    assert!(
+        total > 10_000 && last_a > 100,
+        "only {total} contacts over the run, {last_a} at the end"
+    );
+    assert_eq!((ida, last_a), (idb, last_b));
+    let differ = a.iter().zip(&b).filter(|(x, y)| x != y).count();
+    assert_eq!(differ, 0, "{differ} bodies differ between 1 thread and 2");
+}

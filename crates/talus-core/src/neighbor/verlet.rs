@@ -44,6 +44,8 @@ pub struct PairList {
     pub cross_start: Vec<u32>,
     /// The pairs whose j is q and whose i lies in an earlier block, ascending.
     pub cross: Vec<u32>,
+    /// Particles per force block ([`block_size`]; 0 before the first build).
+    block: usize,
 }
 
 /// Particles per block of the force stage: each block's forces are summed by one task, and
@@ -52,6 +54,22 @@ pub struct PairList {
 /// enough that few pairs cross blocks (8192 against 2048: 6 % faster on one thread and 11 % on
 /// two at 1e5 spheres), small enough for 13 tasks at 1e5.
 pub const BLOCK: usize = 8192;
+
+/// Particles per block when the scene has mesh bodies: a mesh contact costs about a hundred
+/// sphere contacts, so blocks of a few dozen bodies already outweigh a task's cost (1000
+/// icosahedra: 16 blocks).
+pub const MESH_BLOCK: usize = 64;
+
+/// The force-block size for these particles: [`MESH_BLOCK`] when any is a mesh body, else
+/// [`BLOCK`]. It depends on the scene only, never on the thread count, so the summation order
+/// (and the bits) do not either.
+pub fn block_size(p: &Particles) -> usize {
+    if p.rigid.iter().any(|&r| r) {
+        MESH_BLOCK
+    } else {
+        BLOCK
+    }
+}
 
 /// What does not change while a pair is listed (evaluated as the contact law would, so the
 /// same bits).
@@ -175,17 +193,28 @@ impl PairList {
             self.shear.push(h.shear);
             self.roll.push(h.roll);
         }
+        self.block = block_size(p);
         self.index_blocks(n);
+    }
+
+    /// Particles per force block.
+    pub fn block(&self) -> usize {
+        if self.block == 0 {
+            BLOCK
+        } else {
+            self.block
+        }
     }
 
     /// The per-block pair ranges and the cross-block incidence (pairs are sorted by i).
     fn index_blocks(&mut self, n: usize) {
-        let nb = n.div_ceil(BLOCK);
+        let block = self.block();
+        let nb = n.div_ceil(block);
         self.block_start.clear();
         self.block_start.push(0);
         let mut k = 0;
         for b in 0..nb {
-            let end = ((b + 1) * BLOCK) as u32;
+            let end = ((b + 1) * block) as u32;
             while k < self.pairs.len() && self.pairs[k][0] < end {
                 k += 1;
             }
@@ -193,7 +222,7 @@ impl PairList {
         }
         self.cross_start.clear();
         self.cross_start.resize(n + 1, 0);
-        let crosses = |&[i, j]: &[u32; 2]| i as usize / BLOCK != j as usize / BLOCK;
+        let crosses = |&[i, j]: &[u32; 2]| i as usize / block != j as usize / block;
         for pair in self.pairs.iter().filter(|p| crosses(p)) {
             self.cross_start[pair[1] as usize + 1] += 1;
         }

@@ -287,7 +287,9 @@ fn rotate_rigid(p: &mut Particles, k: &Kick, dt: Real, kick_first: bool) -> bool
             if k.kind[i] == 2 {
                 if kick_first {
                     l[a] += dtf * t[a];
-                    bad |= angular_velocity(q[a], l[a], inertia[i]).element_sum() * 0.0 != 0.0;
+                    // where single steps would compute ω = R I⁻¹ Rᵀ L and check it: ω is
+                    // non-finite exactly when L is (R a rotation, I finite and positive)
+                    bad |= l[a].element_sum() * 0.0 != 0.0;
                 }
                 l[a] += dtf * t[a];
                 t[a] = Vec3::ZERO;

@@ -84,6 +84,8 @@ pub struct ConvexPolyhedron {
     start: Vec<u32>,
     nbr: Vec<u32>,
     lab: Vec<u32>,
+    /// The face planes as the clipper's plane table starts (weight 0: faces of A).
+    planes: Vec<FacePlane>,
 }
 
 impl ConvexPolyhedron {
@@ -293,6 +295,14 @@ impl ConvexPolyhedron {
         }
         let bounding_radius = vertices.iter().map(|v| v.distance(centre)).fold(0.0, Real::max);
         let (start, nbr, lab) = vertex_graph(vertices.len(), &faces)?;
+        let planes = faces
+            .iter()
+            .map(|f| FacePlane {
+                normal: f.normal,
+                offset: f.offset,
+                weight: 0.0,
+            })
+            .collect();
         Ok(ConvexPolyhedron {
             vertices,
             faces,
@@ -301,6 +311,7 @@ impl ConvexPolyhedron {
             start,
             nbr,
             lab,
+            planes,
         })
     }
 }
@@ -490,7 +501,7 @@ impl<'a> Src<'a> {
 }
 
 /// The plane of a face of the working polyhedron, in A's frame, and its weight in S.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 struct FacePlane {
     normal: Vec3,
     offset: Real,
@@ -532,24 +543,16 @@ struct CutScratch {
 }
 
 /// Keeps the part of `src` where `d ≤ 0` (`d`: snapped signed distances to the cutting plane),
-/// writing it, compacted, into `dst`; labels pass through `lab_of` (into `0..n_labels`), the cap
-/// gets label `cap`. Every edge from a kept vertex to a removed one gets a new vertex (at the
-/// kept vertex itself when that lies on the plane, so the graph never changes shape), and the new
-/// vertices are linked into the cap: along each cut face, from the new vertex where its kept part
-/// begins to the one where it ends. Those are matched by face label; should a face's kept part
-/// come in several pieces (possible only through the tolerance), walking each face from one new
-/// vertex through the kept ones to the next does it instead (r3d's rule). Any kept subset gives a
+/// writing it, compacted, into `dst`; labels are kept (all below `n_labels`), the cap gets label
+/// `cap`. Every edge from a kept vertex to a removed one gets a new vertex (at the kept vertex
+/// itself when that lies on the plane, so the graph never changes shape), and the new vertices
+/// are linked into the cap: along each cut face, from the new vertex where its kept part begins
+/// to the one where it ends. Those are matched by face label; should a face's kept part come in
+/// several pieces (possible only through the tolerance), walking each face from one new vertex
+/// through the kept ones to the next does it instead (r3d's rule). Any kept subset gives a
 /// consistent closed graph.
-fn cut(
-    src: Src,
-    d: &[Real],
-    cap: u32,
-    n_labels: usize,
-    dst: &mut Graph,
-    sc: &mut CutScratch,
-    mut lab_of: impl FnMut(u32) -> u32,
-) {
-    let nv = src.pos.len();
+fn cut(src: Src, d: &[Real], cap: u32, n_labels: usize, dst: &mut Graph, sc: &mut CutScratch) {
+    let (nv, m) = (src.pos.len(), src.nbr.len());
     let CutScratch {
         kept,
         remap,
@@ -560,36 +563,37 @@ fn cut(
         kept.resize(nv, 0);
         remap.resize(nv, 0);
     }
-    if fresh.len() < src.nbr.len() {
-        fresh.resize(src.nbr.len(), [0; 3]);
+    if fresh.len() < m {
+        fresh.resize(m, [0; 3]);
     }
     if exit.len() < n_labels {
         exit.resize(n_labels, 0);
     }
-    // Branch-free compaction: kept vertices in order, and their new indices.
+    // At most every kept slot gets a new vertex, of 3 slots.
+    dst.reserve(nv + m, 4 * m);
+    // Compaction: kept vertices in order, their new indices and slot starts.
     let mut nk = 0usize;
+    let mut acc = 0u32;
     for (v, &dv) in d[..nv].iter().enumerate() {
+        let keep = dv <= 0.0;
         kept[nk] = v as u32;
         remap[v] = nk as u32;
-        nk += (dv <= 0.0) as usize;
+        dst.start[nk] = acc;
+        acc += (src.start[v + 1] - src.start[v]) * keep as u32;
+        nk += keep as usize;
     }
-    // At most every kept slot gets a new vertex, of 3 slots.
-    let m = src.nbr.len();
-    dst.reserve(nk + m, 4 * m);
-    let (mut nv2, mut ns) = (0usize, 0usize);
-    let mut nf = 0usize;
-    for &v in &kept[..nk] {
+    // The kept vertices' slots, in order.
+    let (mut ns, mut nf) = (0usize, 0usize);
+    for (k, &v) in kept[..nk].iter().enumerate() {
         let v = v as usize;
-        dst.pos[nv2] = src.pos[v];
-        dst.start[nv2] = ns as u32;
-        nv2 += 1;
+        dst.pos[k] = src.pos[v];
         for i in src.start[v] as usize..src.start[v + 1] as usize {
             let w = src.nbr[i];
             let out = d[w as usize] > 0.0;
             // remap[w], or the next new vertex where w is removed (branch-free select).
             let (r, x) = (remap[w as usize], (nk + nf) as u32);
             dst.nbr[ns] = r ^ ((r ^ x) & 0u32.wrapping_sub(out as u32));
-            dst.lab[ns] = lab_of(src.lab[i]);
+            dst.lab[ns] = src.lab[i];
             ns += 1;
             fresh[nf] = [v as u32, w, i as u32];
             nf += out as usize;
@@ -601,24 +605,25 @@ fn cut(
         let (v, w, i) = (v as usize, w as usize, i as usize);
         let (dv, dw) = (d[v], d[w]);
         let (pv, pw) = (src.pos[v], src.pos[w]);
-        dst.pos[nv2] = pv + (pw - pv) * (dv / (dv - dw));
-        dst.start[nv2] = ns as u32;
-        nv2 += 1;
+        let x = nk + j;
+        let base = ns + 3 * j;
+        dst.pos[x] = pv + (pw - pv) * (dv / (dv - dw));
+        dst.start[x] = base as u32;
         // Slot 0: the kept end; 1 and 2: the cap neighbours (linked below). Faces: entered from
         // the kept end, the one before the edge at v (its kept part ends here); from the cap,
         // the one after it (its kept part begins here).
         let (s, e) = (src.start[v] as usize, src.start[v + 1] as usize);
         let prev = i.wrapping_sub(1).wrapping_add((i == s) as usize * (e - s));
-        let (ends, begins) = (lab_of(src.lab[prev]), lab_of(src.lab[i]));
-        dst.nbr[ns..ns + 3].copy_from_slice(&[remap[v], u32::MAX, u32::MAX]);
-        dst.lab[ns..ns + 3].copy_from_slice(&[ends, cap, begins]);
-        ns += 3;
+        let (ends, begins) = (src.lab[prev], src.lab[i]);
+        dst.nbr[base..base + 3].copy_from_slice(&[remap[v], u32::MAX, u32::MAX]);
+        dst.lab[base..base + 3].copy_from_slice(&[ends, cap, begins]);
         let slot = &mut exit[ends as usize];
         pieces |= *slot != u32::MAX;
-        *slot = (nk + j) as u32;
+        *slot = x as u32;
     }
-    dst.start[nv2] = ns as u32;
-    (dst.nv, dst.ns) = (nv2, ns);
+    let (nv2, ns2) = (nk + nf, ns + 3 * nf);
+    dst.start[nv2] = ns2 as u32;
+    (dst.nv, dst.ns) = (nv2, ns2);
     let nk = nk as u32;
     if !pieces {
         for x in nk..dst.nv as u32 {
@@ -654,9 +659,6 @@ struct Clipper {
     spare: Graph,
     /// Planes of the working polyhedron's faces (its labels index this).
     tab: Vec<FacePlane>,
-    /// Face k of A is `tab[a_slot[k]]` when `a_mark[k] == stamp`.
-    a_slot: Vec<u32>,
-    a_mark: Vec<u32>,
     /// Snapped signed distances of the vertices to the cutting plane.
     d: Vec<Real>,
     scratch: CutScratch,
@@ -670,19 +672,14 @@ struct Clipper {
 
 impl Clipper {
     /// Starts a new pair: fresh stamp, empty plane table.
-    fn begin(&mut self, a_faces: usize, b_faces: usize) {
+    fn begin(&mut self, b_faces: usize) {
         self.stamp = self.stamp.wrapping_add(1);
         if self.stamp == 0 {
             self.mark.fill(0);
-            self.a_mark.fill(0);
             self.stamp = 1;
         }
         if self.mark.len() < b_faces {
             self.mark.resize(b_faces, 0);
-        }
-        if self.a_mark.len() < a_faces {
-            self.a_mark.resize(a_faces, 0);
-            self.a_slot.resize(a_faces, 0);
         }
         self.tab.clear();
     }
@@ -691,11 +688,7 @@ impl Clipper {
     fn load(&mut self, a: &ConvexPolyhedron) {
         self.g.assign(Src::of_body(a));
         self.tab.clear();
-        self.tab.extend(a.faces.iter().map(|f| FacePlane {
-            normal: f.normal,
-            offset: f.offset,
-            weight: 0.0,
-        }));
+        self.tab.extend_from_slice(&a.planes);
     }
 
     /// Snapped signed distances of `pos` to the plane n·x = o into `self.d`: (inside, outside)
@@ -727,38 +720,23 @@ impl Clipper {
         if n_in == 0 {
             return Clip::Empty;
         }
+        // A's planes keep their indices; the cap comes after them.
         self.tab.clear();
+        self.tab.extend_from_slice(&a.planes);
         self.tab.push(FacePlane {
             normal: n,
             offset: o,
             weight: 1.0,
         });
-        let Clipper {
-            g,
-            tab,
-            a_slot,
-            a_mark,
-            stamp,
-            d,
-            scratch,
-            ..
-        } = self;
-        // Only the faces of A that are left enter the plane table.
-        let lab_of = |k: u32| {
-            let k = k as usize;
-            if a_mark[k] != *stamp {
-                a_mark[k] = *stamp;
-                a_slot[k] = tab.len() as u32;
-                let f = &a.faces[k];
-                tab.push(FacePlane {
-                    normal: f.normal,
-                    offset: f.offset,
-                    weight: 0.0,
-                });
-            }
-            a_slot[k]
-        };
-        cut(Src::of_body(a), d, 0, a.faces.len() + 1, g, scratch, lab_of);
+        let cap = a.planes.len() as u32;
+        cut(
+            Src::of_body(a),
+            &self.d,
+            cap,
+            self.tab.len(),
+            &mut self.g,
+            &mut self.scratch,
+        );
         Clip::Cut
     }
 
@@ -787,7 +765,6 @@ impl Clipper {
             self.tab.len(),
             &mut self.spare,
             &mut self.scratch,
-            |l| l,
         );
         std::mem::swap(&mut self.g, &mut self.spare);
         Clip::Cut
@@ -865,7 +842,7 @@ impl Clipper {
         let ub = qi * u;
         let ut = u.dot(t);
         let hi = a.vertices.iter().map(|p| u.dot(*p)).fold(Real::NEG_INFINITY, Real::max);
-        self.begin(a.faces.len(), b.faces.len());
+        self.begin(b.faces.len());
         let mut lo = Real::INFINITY;
         self.planes.clear();
         for (v, p) in b.vertices.iter().enumerate() {
@@ -944,7 +921,7 @@ impl Clipper {
         if s - a.bounding_radius > -eps {
             return false;
         }
-        self.begin(a.faces.len(), 0);
+        self.begin(0);
         if s + a.bounding_radius < -eps {
             self.load(a);
             return true;
@@ -1674,7 +1651,7 @@ mod tests {
     /// Reference: A clipped by every plane of B, no early exit, no restriction.
     fn overlap_by_all_planes(a: &ConvexPolyhedron, b: &ConvexPolyhedron, q: Quat, t: Vec3) -> Option<Overlap> {
         let mut c = Clipper::default();
-        c.begin(a.faces.len(), b.faces.len());
+        c.begin(b.faces.len());
         c.load(a);
         let eps = CLIP_TOLERANCE * a.bounding_radius.min(b.bounding_radius);
         for f in &b.faces {

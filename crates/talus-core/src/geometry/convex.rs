@@ -805,18 +805,21 @@ impl Clipper {
         let qi = q.inverse();
 
         // A's planes against B's bounding sphere; the exact support of B for the best one.
-        let mut best = (Real::NEG_INFINITY, 0usize);
-        for (k, f) in a.faces.iter().enumerate() {
+        let (mut best_s, mut best) = (Real::NEG_INFINITY, 0usize);
+        let mut apart = false;
+        for (k, f) in a.planes.iter().enumerate() {
             let s = f.normal.dot(cb) - f.offset;
-            if s >= rb {
-                return false;
-            }
-            if s > best.0 {
-                best = (s, k);
-            }
+            apart |= s >= rb;
+            // branch-free: where the maximum lies is unpredictable
+            let better = s > best_s;
+            best_s = if better { s } else { best_s };
+            best = if better { k } else { best };
+        }
+        if apart {
+            return false;
         }
         {
-            let f = &a.faces[best.1];
+            let f = &a.faces[best];
             let m = qi * f.normal;
             let shift = f.normal.dot(t) - f.offset;
             let lowest = b.vertices.iter().map(|v| m.dot(*v)).fold(Real::INFINITY, Real::min) + shift;
@@ -876,11 +879,11 @@ impl Clipper {
             self.order.push((f.normal.dot(cc_b) - f.offset, k));
         }
         // The deepest first (it cuts most), the others as listed.
-        let mut deepest = 0;
-        for i in 1..self.order.len() {
-            if self.order[i].0 > self.order[deepest].0 {
-                deepest = i;
-            }
+        let (mut deepest, mut depth) = (0, Real::NEG_INFINITY);
+        for (i, &(s, _)) in self.order.iter().enumerate() {
+            let deeper = s > depth;
+            depth = if deeper { s } else { depth };
+            deepest = if deeper { i } else { deepest };
         }
         if !self.order.is_empty() {
             self.order.swap(0, deepest);

@@ -550,8 +550,8 @@ struct CutScratch {
 /// to the one where it ends. Those are matched by face label; should a face's kept part come in
 /// several pieces (possible only through the tolerance), walking each face from one new vertex
 /// through the kept ones to the next does it instead (r3d's rule). Any kept subset gives a
-/// consistent closed graph.
-fn cut(src: Src, d: &[Real], cap: u32, n_labels: usize, dst: &mut Graph, sc: &mut CutScratch) {
+/// consistent closed graph. Returns whether it had to walk.
+fn cut(src: Src, d: &[Real], cap: u32, n_labels: usize, dst: &mut Graph, sc: &mut CutScratch) -> bool {
     let (nv, m) = (src.pos.len(), src.nbr.len());
     let CutScratch {
         kept,
@@ -632,7 +632,7 @@ fn cut(src: Src, d: &[Real], cap: u32, n_labels: usize, dst: &mut Graph, sc: &mu
             dst.nbr[sx + 2] = z;
             dst.nbr[dst.start[z as usize] as usize + 1] = x;
         }
-        return;
+        return false;
     }
     for x in nk..dst.nv as u32 {
         let (mut prev, mut cur) = (x, dst.nbr[dst.start[x as usize] as usize]);
@@ -649,6 +649,7 @@ fn cut(src: Src, d: &[Real], cap: u32, n_labels: usize, dst: &mut Graph, sc: &mu
         dst.nbr[dst.start[x as usize] as usize + 2] = cur;
         dst.nbr[dst.start[cur as usize] as usize + 1] = x;
     }
+    true
 }
 
 /// Scratch buffers of the clipping (reused between calls).
@@ -729,7 +730,7 @@ impl Clipper {
             weight: 1.0,
         });
         let cap = a.planes.len() as u32;
-        cut(
+        let _walked = cut(
             Src::of_body(a),
             &self.d,
             cap,
@@ -758,7 +759,7 @@ impl Clipper {
             offset: o,
             weight: 1.0,
         });
-        cut(
+        let _walked = cut(
             Src::of_graph(&self.g),
             &self.d,
             cap,
@@ -1083,6 +1084,117 @@ mod tests {
             }
         });
         (sa, sb, ss)
+    }
+
+    /// The graph's invariants: every edge has its reverse, every face walk closes and carries
+    /// one label along its edges, and V − E + F = 2 per connected piece (closed surfaces of
+    /// genus 0).
+    fn check_graph(g: &Graph) {
+        let (nv, ns) = (g.nv, g.ns);
+        assert_eq!(g.start[nv] as usize, ns);
+        let slot_of = |v: usize, w: u32| {
+            (g.start[v] as usize..g.start[v + 1] as usize)
+                .find(|&i| g.nbr[i] == w)
+                .unwrap_or_else(|| panic!("edge {v} -> {w} has no reverse"))
+        };
+        for v in 0..nv {
+            for i in g.start[v] as usize..g.start[v + 1] as usize {
+                let w = g.nbr[i] as usize;
+                assert!(w < nv && w != v, "slot {i} of {v} points to {w}");
+                slot_of(w, v as u32);
+            }
+        }
+        // Faces: from slot i of v (face lab[i], entered from nbr i), leave to nbr i + 1.
+        let mut seen = vec![false; ns];
+        let mut faces = 0;
+        for v0 in 0..nv {
+            for i0 in g.start[v0] as usize..g.start[v0 + 1] as usize {
+                if seen[i0] {
+                    continue;
+                }
+                faces += 1;
+                let l = g.lab[i0];
+                let (mut v, mut i) = (v0, i0);
+                for _ in 0..=ns {
+                    seen[i] = true;
+                    assert_eq!(g.lab[i], l, "one face walk with two labels");
+                    let (s, e) = (g.start[v] as usize, g.start[v + 1] as usize);
+                    let w = g.nbr[if i + 1 == e { s } else { i + 1 }] as usize;
+                    i = slot_of(w, v as u32);
+                    v = w;
+                    if i == i0 {
+                        break;
+                    }
+                }
+                assert_eq!(i, i0, "a face walk does not close");
+            }
+        }
+        // connected components (a kept subset may fall apart into several pieces)
+        let mut comp = vec![usize::MAX; nv];
+        let mut n_comp = 0;
+        for v0 in 0..nv {
+            if comp[v0] != usize::MAX {
+                continue;
+            }
+            let mut stack = vec![v0];
+            comp[v0] = n_comp;
+            while let Some(v) = stack.pop() {
+                for i in g.start[v] as usize..g.start[v + 1] as usize {
+                    let w = g.nbr[i] as usize;
+                    if comp[w] == usize::MAX {
+                        comp[w] = n_comp;
+                        stack.push(w);
+                    }
+                }
+            }
+            n_comp += 1;
+        }
+        assert_eq!(nv as i64 - ns as i64 / 2 + faces, 2 * n_comp as i64, "V - E + F");
+    }
+
+    #[test]
+    fn every_kept_subset_cuts_into_a_closed_graph() {
+        // All 254 proper subsets of a cube's corners kept (d = -1 kept, +1 removed, whatever the
+        // geometry), and an icosahedron's with up to 4 corners removed: the cut graph is closed
+        // and consistent. Subsets that keep two separate runs of one face (opposite corners of
+        // a square) take the walking fallback, the others the label matching; both are checked.
+        let mut walked = [0, 0];
+        for (p, max_removed) in [(poly(&cube()), 8), (poly(&icosahedron()), 4)] {
+            let nv = p.vertices.len();
+            for mask in 1u32..(1 << nv) - 1 {
+                if (mask.count_ones() as usize) > max_removed {
+                    continue;
+                }
+                let d: Vec<Real> = (0..nv).map(|v| if mask >> v & 1 == 1 { 1.0 } else { -1.0 }).collect();
+                let (mut g, mut sc) = (Graph::default(), CutScratch::default());
+                let w = cut(
+                    Src::of_body(&p),
+                    &d,
+                    p.faces.len() as u32,
+                    p.faces.len() + 1,
+                    &mut g,
+                    &mut sc,
+                );
+                walked[w as usize] += 1;
+                check_graph(&g);
+                // and a second cut of the result, through the working-graph path
+                let d2: Vec<Real> = (0..g.nv).map(|v| if v % 3 == 0 { 1.0 } else { -1.0 }).collect();
+                if d2.iter().any(|&x| x < 0.0) {
+                    let mut g2 = Graph::default();
+                    cut(
+                        Src::of_graph(&g),
+                        &d2,
+                        p.faces.len() as u32 + 1,
+                        p.faces.len() + 2,
+                        &mut g2,
+                        &mut sc,
+                    );
+                    check_graph(&g2);
+                }
+            }
+        }
+        println!("kept subsets: {} linked by label, {} by walking", walked[0], walked[1]);
+        assert!(walked[0] > 100 && walked[1] > 10, "{walked:?}");
     }
 
     #[test]

@@ -904,6 +904,11 @@ fn mesh_wall(
     update: bool,
 ) -> Option<(Vec3, Vec3, Real)> {
     let a = convex_of(shapes, p, i)?;
+    // Most listed bodies are clear of the wall: its bounding sphere says so without rotating
+    // anything (a margin above round-off, so the exact test could only agree).
+    if normal.dot(p.pos[i] - point) - a.centre.length() > a.bounding_radius * (1.0 + 1e-9) {
+        return None;
+    }
     let g = mesh_plane::contact(a, p.pos[i], p.orient[i], point, normal)?;
     let par = table.get(p.material[i] as usize, material as usize);
     let wall = BodyState {

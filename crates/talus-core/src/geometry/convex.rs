@@ -1834,6 +1834,85 @@ mod tests {
         assert!(n_some > 500 && n_none > 300 && worst.0 < 1e-9);
     }
 
+    /// The bench's real contact poses (`bench/icosahedra/poses.txt`) and its shape.
+    fn bench_poses() -> (ConvexPolyhedron, Vec<(Quat, Vec3)>) {
+        let shape = crate::shape::MeshShape::new(&read_stl("icosahedron.stl").map(|v| v * 2.0), 4.0);
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../bench/icosahedra/poses.txt");
+        let poses = std::fs::read_to_string(path)
+            .unwrap()
+            .lines()
+            .filter(|l| !l.starts_with('#'))
+            .map(|l| {
+                let v: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
+                (Quat::from_xyzw(v[0], v[1], v[2], v[3]), Vec3::new(v[4], v[5], v[6]))
+            })
+            .collect();
+        (shape.convex.unwrap(), poses)
+    }
+
+    #[test]
+    fn bench_poses_overlap_as_bodies_in_a_bed() {
+        // Sanity of the replay file: about half the listed pairs of a settled bed touch, with
+        // overlaps far below a body's volume, and either order of the bodies agrees.
+        let (p, poses) = bench_poses();
+        let vol = mass_properties(&read_stl("icosahedron.stl").map(|v| v * 2.0)).volume;
+        let mut n = 0;
+        for &(q, t) in &poses {
+            let qi = q.inverse();
+            let (x, y) = (overlap_convex(&p, &p, q, t), overlap_convex(&p, &p, qi, -(qi * t)));
+            assert_eq!(x.is_some(), y.is_some());
+            if let (Some(x), Some(y)) = (x, y) {
+                n += 1;
+                assert!(x.volume < 0.01 * vol && rel(x.volume, y.volume) < 1e-9);
+            }
+        }
+        assert!(n > poses.len() / 4 && n < poses.len(), "{n} of {}", poses.len());
+    }
+
+    /// Replays the bench's poses: time per call, overlapping and apart. A measuring tool, not
+    /// a check: `cargo test --release -p talus-core replay_bench_poses -- --ignored --nocapture`;
+    /// for instruction and branch-miss counts, which the shared machine's load does not move,
+    /// run the test binary under `valgrind --tool=cachegrind --branch-sim=yes` with
+    /// `REPLAY_ROUNDS=0` and `=5` and take the difference.
+    #[test]
+    #[ignore]
+    fn replay_bench_poses() {
+        let (p, poses) = bench_poses();
+        let rounds: usize = std::env::var("REPLAY_ROUNDS").map_or(300, |v| v.parse().unwrap());
+        let some: Vec<_> = poses
+            .iter()
+            .copied()
+            .filter(|&(q, t)| overlap_convex(&p, &p, q, t).is_some())
+            .collect();
+        let none: Vec<_> = poses
+            .iter()
+            .copied()
+            .filter(|&(q, t)| overlap_convex(&p, &p, q, t).is_none())
+            .collect();
+        let time = |set: &[(Quat, Vec3)]| {
+            // the fastest of many short rounds: the least disturbed by other tenants
+            let mut best = f64::INFINITY;
+            for _ in 0..rounds {
+                let start = std::time::Instant::now();
+                let mut acc = 0.0;
+                for &(q, t) in set {
+                    acc += overlap_convex(&p, &p, q, std::hint::black_box(t)).map_or(0.0, |o| o.volume);
+                }
+                std::hint::black_box(acc);
+                best = best.min(start.elapsed().as_secs_f64() / set.len() as f64);
+            }
+            best * 1e9
+        };
+        println!(
+            "replay: {} poses; overlapping ({}) {:.0} ns per call, apart ({}) {:.0} ns per call",
+            poses.len(),
+            some.len(),
+            time(&some),
+            none.len(),
+            time(&none)
+        );
+    }
+
     #[test]
     fn cost_per_call() {
         use std::time::Instant;

@@ -237,6 +237,17 @@ fn mesh_sim(shape: &Arc<MeshShape>, bodies: &[Body], s: &Setup, walls: Vec<Wall>
     sim
 }
 
+/// A box open at the top: the floor y = 0 and side walls at x, z = ±half (material 1).
+fn open_box(half: f64) -> Vec<Wall> {
+    vec![
+        Wall::plane(Vec3::ZERO, Vec3::Y, 1),
+        Wall::plane(Vec3::new(-half, 0.0, 0.0), Vec3::X, 1),
+        Wall::plane(Vec3::new(half, 0.0, 0.0), -Vec3::X, 1),
+        Wall::plane(Vec3::new(0.0, 0.0, -half), Vec3::Z, 1),
+        Wall::plane(Vec3::new(0.0, 0.0, half), -Vec3::Z, 1),
+    ]
+}
+
 fn floor() -> Vec<Wall> {
     vec![Wall::plane(Vec3::ZERO, Vec3::Y, 1)]
 }
@@ -1207,14 +1218,7 @@ fn icosahedron_pile(shape: &Arc<MeshShape>, r: f64, half: f64, s: &Setup, steps:
             }
         }
     }
-    let walls = vec![
-        Wall::plane(Vec3::ZERO, Vec3::Y, 1),
-        Wall::plane(Vec3::new(-half, 0.0, 0.0), Vec3::X, 1),
-        Wall::plane(Vec3::new(half, 0.0, 0.0), -Vec3::X, 1),
-        Wall::plane(Vec3::new(0.0, 0.0, -half), Vec3::Z, 1),
-        Wall::plane(Vec3::new(0.0, 0.0, half), -Vec3::Z, 1),
-    ];
-    let mut sim = mesh_sim(shape, &bodies, s, walls);
+    let mut sim = mesh_sim(shape, &bodies, s, open_box(half));
     if batched {
         while sim.step < steps {
             sim.advance(137.min(steps - sim.step));
@@ -1384,16 +1388,9 @@ fn icosahedron_bed_gives_the_same_bits_on_one_and_two_threads() {
                 }
             }
         }
-        let walls = vec![
-            Wall::plane(Vec3::ZERO, Vec3::Y, 1),
-            Wall::plane(Vec3::new(-half, 0.0, 0.0), Vec3::X, 1),
-            Wall::plane(Vec3::new(half, 0.0, 0.0), -Vec3::X, 1),
-            Wall::plane(Vec3::new(0.0, 0.0, -half), Vec3::Z, 1),
-            Wall::plane(Vec3::new(0.0, 0.0, half), -Vec3::Z, 1),
-        ];
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         pool.install(|| {
-            let mut sim = mesh_sim(&shape, &bodies, &s, walls);
+            let mut sim = mesh_sim(&shape, &bodies, &s, open_box(half));
             let mut contacts = 0;
             if batched {
                 for k in [1, 90, 13, 196] {

@@ -904,9 +904,10 @@ fn mesh_wall(
     update: bool,
 ) -> Option<(Vec3, Vec3, Real)> {
     let a = convex_of(shapes, p, i)?;
-    // Most listed bodies are clear of the wall: its bounding sphere says so without rotating
-    // anything (a margin above round-off, so the exact test could only agree).
-    if normal.dot(p.pos[i] - point) - a.centre.length() > a.bounding_radius * (1.0 + 1e-9) {
+    // Most listed bodies are clear of the wall: a sphere about the centre of mass holding every
+    // vertex says so without rotating anything (a margin above round-off, so the exact test
+    // could only agree).
+    if normal.dot(p.pos[i] - point) > a.origin_radius * (1.0 + 1e-9) {
         return None;
     }
     let g = mesh_plane::contact(a, p.pos[i], p.orient[i], point, normal)?;

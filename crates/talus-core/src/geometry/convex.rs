@@ -79,6 +79,8 @@ pub struct ConvexPolyhedron {
     pub bounding_radius: Real,
     /// Centroid of the solid (an interior point; centre of the bounding sphere).
     pub centre: Vec3,
+    /// Largest distance from the origin of the frame (a body's centre of mass) to a vertex.
+    pub origin_radius: Real,
     /// Vertex graph (see [`Graph`]): the neighbours of vertex v are `nbr[start[v]..start[v + 1]]`
     /// and `lab` holds the face between consecutive ones (the faces around v).
     start: Vec<u32>,
@@ -294,6 +296,7 @@ impl ConvexPolyhedron {
             });
         }
         let bounding_radius = vertices.iter().map(|v| v.distance(centre)).fold(0.0, Real::max);
+        let origin_radius = vertices.iter().map(|v| v.length()).fold(0.0, Real::max);
         let (start, nbr, lab) = vertex_graph(vertices.len(), &faces)?;
         let planes = faces
             .iter()
@@ -308,6 +311,7 @@ impl ConvexPolyhedron {
             faces,
             bounding_radius,
             centre,
+            origin_radius,
             start,
             nbr,
             lab,

@@ -824,7 +824,7 @@ impl Clipper {
             return false;
         }
         {
-            let f = &a.faces[best];
+            let f = &a.planes[best];
             let m = qi * f.normal;
             let shift = f.normal.dot(t) - f.offset;
             let lowest = b.vertices.iter().map(|v| m.dot(*v)).fold(Real::INFINITY, Real::min) + shift;

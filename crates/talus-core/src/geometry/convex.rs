@@ -3,9 +3,9 @@
 //!
 //! A body's closed triangle mesh becomes a [`ConvexPolyhedron`] once (coplanar triangles merged
 //! into polygon faces, convexity checked, and its vertex graph built). For one contact,
-//! [`overlap_convex`] clips body A (in its own frame) by the face planes of body B (transformed
-//! into A's frame), remembering for each face of the clipped polyhedron which body it lies on,
-//! and integrates over the result:
+//! [`overlap_convex`] clips one body (in its own frame) by the face planes of the other
+//! (transformed into that frame), remembering for each face of the clipped polyhedron which body
+//! it lies on, and integrates over the result:
 //!
 //! - the overlap volume `V°` and its centroid `x_c`, as pyramids from an interior point over the
 //!   faces;
@@ -22,9 +22,10 @@
 //! vertex on each edge it crosses and links the new vertices into the cap, touching nothing else.
 //! There are no face lists to rebuild.
 //!
-//! Cost: only the part of A inside the slab where both reach along the line of centres is
-//! clipped (see [`overlap_convex`]), by only those planes of B that reach into it; two
-//! icosahedra in a settled bed clip a piece of about 8 vertices by 2 planes.
+//! Cost: one body is cut by the reference face plane of the other first, which leaves the
+//! small piece of it beyond that face, then only by those planes of the other that reach the
+//! piece (see [`overlap_convex`]); two icosahedra in a settled bed clip a piece of about 6
+//! vertices by one more plane.
 //!
 //! Robustness: a vertex closer to a cutting plane than [`CLIP_TOLERANCE`] × the size counts as
 //! lying on it (kept, and the new vertex on an edge from it to a removed one is itself: near-
@@ -49,10 +50,6 @@ pub const CONVEX_TOLERANCE: Real = 1e-9;
 /// than this to a cutting plane counts as lying on it. Far above f64 round-off at that size
 /// (~1e-16), far below any physical overlap.
 pub const CLIP_TOLERANCE: Real = 1e-12;
-
-/// Margin (relative to the smaller bounding radius) by which the first, virtual, cutting plane
-/// stands off B: far above [`CLIP_TOLERANCE`], far below the size of a contact.
-const VIRTUAL_MARGIN: Real = 1e-8;
 
 /// One polygon face of a [`ConvexPolyhedron`].
 #[derive(Clone, Debug, PartialEq)]
@@ -337,22 +334,33 @@ pub struct Overlap {
 /// `p_B` lands at `q·p_B + t` in A's frame. `None` when they do not overlap (or the overlap volume
 /// is 0). Results in A's frame.
 ///
-/// Early exits, in order: bounding spheres; B's bounding sphere against every face plane of A,
-/// and B's exact support against the face plane of A that faces it most; both bodies' exact
-/// supports along the line of centres u (separating-axis tests on those axes). Then P lies in the
-/// slab lo ≤ u·x ≤ hi (lo: B's lowest point along u, hi: A's highest): A is cut first by the plane
-/// u·x = lo, straight from its own graph; only the faces of B reaching below hi are clipped by,
-/// the deepest first, each skipped when its plane misses the bounding sphere of the piece left,
-/// and ending the search when the piece lies wholly outside it (the face-normal test on B's side). Edge–edge axes are not tested apart: the clipping finds those
-/// separations itself (the piece vanishes).
+/// Early exits, in order: bounding spheres; each body's bounding sphere against every face plane
+/// of the other; the exact depth of each body below the face plane of the other that faces it
+/// most (separating-axis tests on those two normals). Of those two faces, the one the other body
+/// reaches least below is the reference face (as in polyhedral contact clipping): the other body
+/// is cut by its plane first, straight from its own graph, which for a corner or an edge into a
+/// face leaves only a small piece; then by those of the reference body's other planes that reach
+/// the piece's bounding sphere, the deepest first, each re-tested as the piece shrinks, ending
+/// the search when the piece lies wholly outside one. Edge–edge axes are not tested apart: the
+/// clipping finds those separations itself (the piece vanishes). When the reference face is
+/// A's, B is clipped in B's frame and the results are turned into A's.
 pub fn overlap_convex(a: &ConvexPolyhedron, b: &ConvexPolyhedron, q: Quat, t: Vec3) -> Option<Overlap> {
     CLIPPER.with(|c| {
         let mut c = c.borrow_mut();
-        if c.clip_pair(a, b, q, t) {
-            c.integrate()
-        } else {
-            None
+        if !c.clip_pair(a, b, q, t) {
+            return None;
         }
+        let o = c.integrate()?;
+        Some(if c.in_b {
+            // back from B's frame
+            Overlap {
+                volume: o.volume,
+                centroid: q * o.centroid + t,
+                area_vector: q * o.area_vector,
+            }
+        } else {
+            o
+        })
     })
 }
 
@@ -515,17 +523,6 @@ struct FacePlane {
     weight: Real,
 }
 
-/// What a cutting plane is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Plane {
-    /// A face plane of B (or the half-space's plane): faces of A lying in it with the same
-    /// orientation become shared.
-    B,
-    /// The plane near B's support plane, normal to the line of centres, that bounds the search
-    /// first (clipped away by B's planes: no face of P keeps it).
-    Virtual,
-}
-
 enum Clip {
     /// The plane cuts nothing away.
     Unchanged,
@@ -667,33 +664,27 @@ struct Clipper {
     /// Snapped signed distances of the vertices to the cutting plane.
     d: Vec<Real>,
     scratch: CutScratch,
-    /// Faces of B to clip by, and a stamp per face of B against listing one twice.
-    planes: Vec<u32>,
-    mark: Vec<u32>,
-    stamp: u32,
-    /// Planes of B by depth.
+    /// Planes of the cutting body to clip by: (depth of the piece's centre, index).
     order: Vec<(Real, u32)>,
+    /// Weight in S of the clipped body's own faces: 0 when it is A, 1 when it is B (the cutting
+    /// planes then weigh 1 − this).
+    wy: Real,
+    /// Whether the working polyhedron is B, in B's frame, cut by A's planes (else A in A's).
+    in_b: bool,
 }
 
 impl Clipper {
-    /// Starts a new pair: fresh stamp, empty plane table.
-    fn begin(&mut self, b_faces: usize) {
-        self.stamp = self.stamp.wrapping_add(1);
-        if self.stamp == 0 {
-            self.mark.fill(0);
-            self.stamp = 1;
-        }
-        if self.mark.len() < b_faces {
-            self.mark.resize(b_faces, 0);
-        }
+    /// The plane table starts with `y`'s own faces, of weight `wy` in S.
+    fn own_planes(&mut self, y: &ConvexPolyhedron, wy: Real) {
+        self.wy = wy;
         self.tab.clear();
+        self.tab.extend(y.planes.iter().map(|p| FacePlane { weight: wy, ..*p }));
     }
 
-    /// Loads A whole as the polyhedron to clip (after [`Self::begin`]).
-    fn load(&mut self, a: &ConvexPolyhedron) {
-        self.g.assign(Src::of_body(a));
-        self.tab.clear();
-        self.tab.extend_from_slice(&a.planes);
+    /// Loads `y` whole as the polyhedron to clip, its faces of weight `wy`.
+    fn load(&mut self, y: &ConvexPolyhedron, wy: Real) {
+        self.g.assign(Src::of_body(y));
+        self.own_planes(y, wy);
     }
 
     /// Snapped signed distances of `pos` to the plane n·x = o into `self.d`: (inside, outside)
@@ -711,13 +702,13 @@ impl Clipper {
         (n_in, n_out)
     }
 
-    /// Loads A cut by the plane n·x = o (keeping n·x ≤ o) in one pass from A's own graph (after
-    /// [`Self::begin`]).
-    fn load_cut(&mut self, a: &ConvexPolyhedron, n: Vec3, o: Real, kind: Plane, eps: Real) -> Clip {
-        let (n_in, n_out) = Self::distances(&mut self.d, &a.vertices, n, o, eps);
+    /// Loads `y` (faces of weight `wy`) cut by the plane n·x = o (keeping n·x ≤ o) in one pass
+    /// from its own graph.
+    fn load_cut(&mut self, y: &ConvexPolyhedron, n: Vec3, o: Real, wy: Real, eps: Real) -> Clip {
+        let (n_in, n_out) = Self::distances(&mut self.d, &y.vertices, n, o, eps);
         if n_out == 0 {
-            self.load(a);
-            if n_in < a.vertices.len() && kind == Plane::B {
+            self.load(y, wy);
+            if n_in < y.vertices.len() {
                 self.mark_shared(n);
             }
             return Clip::Unchanged;
@@ -725,17 +716,16 @@ impl Clipper {
         if n_in == 0 {
             return Clip::Empty;
         }
-        // A's planes keep their indices; the cap comes after them.
-        self.tab.clear();
-        self.tab.extend_from_slice(&a.planes);
+        // y's planes keep their indices; the cap comes after them.
+        self.own_planes(y, wy);
         self.tab.push(FacePlane {
             normal: n,
             offset: o,
-            weight: 1.0,
+            weight: 1.0 - wy,
         });
-        let cap = a.planes.len() as u32;
+        let cap = y.planes.len() as u32;
         let _walked = cut(
-            Src::of_body(a),
+            Src::of_body(y),
             &self.d,
             cap,
             self.tab.len(),
@@ -745,11 +735,11 @@ impl Clipper {
         Clip::Cut
     }
 
-    /// Clips the current polyhedron by the plane n·x = o (keeping n·x ≤ o).
-    fn clip(&mut self, n: Vec3, o: Real, kind: Plane, eps: Real) -> Clip {
+    /// Clips the current polyhedron by a plane n·x = o of the cutting body (keeping n·x ≤ o).
+    fn clip(&mut self, n: Vec3, o: Real, eps: Real) -> Clip {
         let (n_in, n_out) = Self::distances(&mut self.d, self.g.pos(), n, o, eps);
         if n_out == 0 {
-            if n_in < self.g.nv && kind == Plane::B {
+            if n_in < self.g.nv {
                 self.mark_shared(n);
             }
             return Clip::Unchanged;
@@ -761,7 +751,7 @@ impl Clipper {
         self.tab.push(FacePlane {
             normal: n,
             offset: o,
-            weight: 1.0,
+            weight: 1.0 - self.wy,
         });
         let _walked = cut(
             Src::of_graph(&self.g),
@@ -775,8 +765,8 @@ impl Clipper {
         Clip::Cut
     }
 
-    /// After a plane that cut nothing but touched vertices (`self.d` zero there): faces of A lying
-    /// in it with the same orientation are on both surfaces.
+    /// After a plane that cut nothing but touched vertices (`self.d` zero there): faces of the
+    /// clipped body lying in it with the same orientation are on both surfaces (weight 1/2).
     fn mark_shared(&mut self, n: Vec3) {
         let g = &self.g;
         for v in 0..g.nv {
@@ -786,7 +776,7 @@ impl Clipper {
             for i in g.start[v] as usize..g.start[v + 1] as usize {
                 let l = g.lab[i];
                 let f = self.tab[l as usize];
-                if f.weight != 0.0 || f.normal.dot(n) <= 0.0 {
+                if f.weight != self.wy || f.normal.dot(n) <= 0.0 {
                     continue;
                 }
                 // All corners of face l on the plane?
@@ -799,7 +789,30 @@ impl Clipper {
         }
     }
 
-    /// Clips A by all of B's planes; false when the overlap is empty.
+    /// The face of `x` whose plane the sphere (c, r) reaches least into (largest n·c − o), or
+    /// `None` when the sphere lies wholly outside some face plane (a separating plane).
+    fn facing(x: &ConvexPolyhedron, c: Vec3, r: Real) -> Option<usize> {
+        let (mut best_s, mut best) = (Real::NEG_INFINITY, 0usize);
+        let mut apart = false;
+        for (k, f) in x.planes.iter().enumerate() {
+            let s = f.normal.dot(c) - f.offset;
+            apart |= s >= r;
+            // branch-free: where the maximum lies is unpredictable
+            let better = s > best_s;
+            best_s = if better { s } else { best_s };
+            best = if better { k } else { best };
+        }
+        (!apart).then_some(best)
+    }
+
+    /// min over `pos` of m·p, plus `shift`: the signed depth of a body's lowest point below a
+    /// plane (m: the plane's normal in the body's frame, shift: its offset term).
+    fn lowest(pos: &[Vec3], m: Vec3, shift: Real) -> Real {
+        pos.iter().map(|p| m.dot(*p)).fold(Real::INFINITY, Real::min) + shift
+    }
+
+    /// Clips one body by the other's planes, leaving P = A ∩ B as the working polyhedron (in A's
+    /// frame, or in B's when `self.in_b`); false when the overlap is empty.
     fn clip_pair(&mut self, a: &ConvexPolyhedron, b: &ConvexPolyhedron, q: Quat, t: Vec3) -> bool {
         let (ra, rb) = (a.bounding_radius, b.bounding_radius);
         let cb = q * b.centre + t;
@@ -807,110 +820,86 @@ impl Clipper {
             return false;
         }
         let eps = CLIP_TOLERANCE * ra.min(rb);
+        // Poses: B in A's frame x_A = q x_B + t; A in B's frame x_B = qi x_A + ti.
         let qi = q.inverse();
+        let ti = -(qi * t);
+        let ca = qi * a.centre + ti;
 
-        // A's planes against B's bounding sphere; the exact support of B for the best one.
-        let (mut best_s, mut best) = (Real::NEG_INFINITY, 0usize);
-        let mut apart = false;
-        for (k, f) in a.planes.iter().enumerate() {
-            let s = f.normal.dot(cb) - f.offset;
-            apart |= s >= rb;
-            // branch-free: where the maximum lies is unpredictable
-            let better = s > best_s;
-            best_s = if better { s } else { best_s };
-            best = if better { k } else { best };
-        }
-        if apart {
+        // Each body's face planes against the other's bounding sphere; for the face of each that
+        // faces the other most, the other's exact depth below its plane (separating-axis tests
+        // on both normals).
+        let (Some(fa), Some(fb)) = (Self::facing(a, cb, rb), Self::facing(b, ca, ra)) else {
+            return false;
+        };
+        let (pa, pb) = (a.planes[fa], b.planes[fb]);
+        let sep_a = Self::lowest(&b.vertices, qi * pa.normal, pa.normal.dot(t) - pa.offset);
+        let sep_b = Self::lowest(&a.vertices, q * pb.normal, pb.normal.dot(ti) - pb.offset);
+        if sep_a >= -eps || sep_b >= -eps {
             return false;
         }
-        {
-            let f = &a.planes[best];
-            let m = qi * f.normal;
-            let shift = f.normal.dot(t) - f.offset;
-            let lowest = b.vertices.iter().map(|v| m.dot(*v)).fold(Real::INFINITY, Real::min) + shift;
-            if lowest >= -eps {
-                return false;
-            }
+        // (No further axis is tested apart: the line of centres separated only 4 of the bench's
+        // 335 separated poses that these two missed, and the clipping finds those empty itself.)
+
+        // The reference face: of those two, the one the other body reaches least below (a
+        // reference face as in polyhedral contact clipping). The other body Y is cut by its
+        // plane first, straight from Y's own graph: for a corner or an edge into a face, that
+        // leaves only the small piece of Y beyond the face. The work is in Y's frame; X's
+        // pose there is (qx, tx), Y's in X's frame (qy, ty).
+        let a_ref = sep_a >= sep_b;
+        let (x, y, fx, wy) = if a_ref { (a, b, fa, 1.0) } else { (b, a, fb, 0.0) };
+        let ((qx, tx), (qy, ty)) = if a_ref { ((qi, ti), (q, t)) } else { ((q, t), (qi, ti)) };
+        self.in_b = a_ref;
+        let f = x.planes[fx];
+        let n = qx * f.normal;
+        if let Clip::Empty = self.load_cut(y, n, f.offset + n.dot(tx), wy, eps) {
+            return false;
         }
 
-        // The slab along the line of centres u where both bodies reach: lo = B's lowest point
-        // along u, hi = A's highest (a separating-axis test on u too). P lies in lo ≤ u·x ≤ hi.
-        // - A is cut first by the plane u·x = lo (moved VIRTUAL_MARGIN away from B, so that it
-        //   never passes through a vertex of P: B's planes then clip its face away entirely),
-        //   straight from A's own graph: the piece left is small for the planes of B.
-        // - Only faces of B with a corner below hi can bound P: clip by just those. (Where B's
-        //   face k misses the half-space u·x ≤ hi, its plane is redundant for B ∩ {u·x ≤ hi} as
-        //   long as that is not empty, and A lies in it; removing such planes one at a time
-        //   keeps the others' faces missing it.)
-        let u = match (cb - a.centre).normalize_or_zero() {
-            Vec3::ZERO => Vec3::X,
-            u => u,
-        };
-        let margin = VIRTUAL_MARGIN * ra.min(rb);
-        let ub = qi * u;
-        let ut = u.dot(t);
-        let hi = a.vertices.iter().map(|p| u.dot(*p)).fold(Real::NEG_INFINITY, Real::max);
-        self.begin(b.faces.len());
-        let mut lo = Real::INFINITY;
-        self.planes.clear();
-        for (v, p) in b.vertices.iter().enumerate() {
-            let h = ub.dot(*p) + ut;
-            lo = lo.min(h);
-            if h <= hi + margin {
-                for &k in &b.lab[b.start[v] as usize..b.start[v + 1] as usize] {
-                    if self.mark[k as usize] != self.stamp {
-                        self.mark[k as usize] = self.stamp;
-                        self.planes.push(k);
-                    }
+        // X's other planes that reach the piece's bounding sphere (tested in X's frame, only
+        // those that pass rotated), listed branch-free, the deepest first; the sphere shrinks
+        // with every cut. A plane the sphere lies wholly outside of leaves nothing.
+        let (mut cc, mut cr) = self.bounding_sphere();
+        let mut cc_x = qy * cc + ty;
+        if self.order.len() < x.planes.len() {
+            self.order.resize(x.planes.len(), (0.0, 0));
+        }
+        let (mut m, mut outside) = (0usize, false);
+        let (mut deepest, mut depth) = (0usize, Real::NEG_INFINITY);
+        for (k, p) in x.planes.iter().enumerate() {
+            let s = p.normal.dot(cc_x) - p.offset;
+            outside |= s - cr > eps;
+            let reaches = (s + cr >= -eps) & (k != fx);
+            self.order[m] = (s, k as u32);
+            let deeper = reaches & (s > depth);
+            depth = if deeper { s } else { depth };
+            deepest = if deeper { m } else { deepest };
+            m += reaches as usize;
+        }
+        if outside {
+            return false;
+        }
+        self.order.swap(0, deepest);
+        let rot = DMat3::from_quat(qx);
+        for i in 0..m {
+            let k = self.order[i].1 as usize;
+            let p = x.planes[k];
+            if i > 0 {
+                // the sphere may have shrunk
+                let s = p.normal.dot(cc_x) - p.offset;
+                if s - cr > eps {
+                    return false;
+                }
+                if s + cr < -eps {
+                    continue;
                 }
             }
-        }
-        if hi - lo <= eps {
-            return false;
-        }
-        let lo = lo - margin;
-        if let Clip::Empty = self.load_cut(a, -u, -lo, Plane::Virtual, eps) {
-            return false;
-        }
-
-        // Those planes of B that reach the piece's bounding sphere (tested in B's frame,
-        // rotating only those that pass), the deepest first; the sphere shrinks with every cut.
-        let (mut cc, mut cr) = self.bounding_sphere();
-        let mut cc_b = qi * (cc - t);
-        let rot = DMat3::from_quat(q);
-        self.order.clear();
-        for &k in &self.planes {
-            let f = &b.faces[k as usize];
-            self.order.push((f.normal.dot(cc_b) - f.offset, k));
-        }
-        // The deepest first (it cuts most), the others as listed.
-        let (mut deepest, mut depth) = (0, Real::NEG_INFINITY);
-        for (i, &(s, _)) in self.order.iter().enumerate() {
-            let deeper = s > depth;
-            depth = if deeper { s } else { depth };
-            deepest = if deeper { i } else { deepest };
-        }
-        if !self.order.is_empty() {
-            self.order.swap(0, deepest);
-        }
-        for i in 0..self.order.len() {
-            let k = self.order[i].1 as usize;
-            let f = &b.faces[k];
-            let s = f.normal.dot(cc_b) - f.offset;
-            if s - cr > eps {
-                return false;
-            }
-            if s + cr < -eps {
-                continue;
-            }
-            let n = rot * f.normal;
-            let o = f.offset + n.dot(t);
-            match self.clip(n, o, Plane::B, eps) {
+            let n = rot * p.normal;
+            match self.clip(n, p.offset + n.dot(tx), eps) {
                 Clip::Empty => return false,
                 Clip::Unchanged => {}
                 Clip::Cut => {
                     (cc, cr) = self.bounding_sphere();
-                    cc_b = qi * (cc - t);
+                    cc_x = qy * cc + ty;
                 }
             }
         }
@@ -929,12 +918,12 @@ impl Clipper {
         if s - a.bounding_radius > -eps {
             return false;
         }
-        self.begin(0);
+        self.in_b = false;
         if s + a.bounding_radius < -eps {
-            self.load(a);
+            self.load(a, 0.0);
             return true;
         }
-        !matches!(self.load_cut(a, n, d, Plane::B, eps), Clip::Empty)
+        !matches!(self.load_cut(a, n, d, 0.0, eps), Clip::Empty)
     }
 
     /// Centre (vertex mean) and radius of a sphere holding the current polyhedron.
@@ -1770,12 +1759,11 @@ mod tests {
     /// Reference: A clipped by every plane of B, no early exit, no restriction.
     fn overlap_by_all_planes(a: &ConvexPolyhedron, b: &ConvexPolyhedron, q: Quat, t: Vec3) -> Option<Overlap> {
         let mut c = Clipper::default();
-        c.begin(b.faces.len());
-        c.load(a);
+        c.load(a, 0.0);
         let eps = CLIP_TOLERANCE * a.bounding_radius.min(b.bounding_radius);
         for f in &b.faces {
             let n = q * f.normal;
-            if let Clip::Empty = c.clip(n, f.offset + n.dot(t), Plane::B, eps) {
+            if let Clip::Empty = c.clip(n, f.offset + n.dot(t), eps) {
                 return None;
             }
         }
@@ -1877,7 +1865,8 @@ mod tests {
     /// a check: `cargo test --release -p talus-core replay_bench_poses -- --ignored --nocapture`;
     /// for instruction and branch-miss counts, which the shared machine's load does not move,
     /// run the test binary under `valgrind --tool=cachegrind --branch-sim=yes` with
-    /// `REPLAY_ROUNDS=0` and `=5` and take the difference.
+    /// `REPLAY_ROUNDS=0` and `=5` and take the difference (`REPLAY_SET=some` or `none`: only the
+    /// overlapping or the separated poses).
     #[test]
     #[ignore]
     fn replay_bench_poses() {
@@ -1893,9 +1882,16 @@ mod tests {
             .copied()
             .filter(|&(q, t)| overlap_convex(&p, &p, q, t).is_none())
             .collect();
-        let time = |set: &[(Quat, Vec3)]| {
+        // REPLAY_SET=some or none times only that set (for instruction counts of one kind)
+        let only = std::env::var("REPLAY_SET").ok();
+        let time = |set: &[(Quat, Vec3)], name: &str| {
             // the fastest of many short rounds: the least disturbed by other tenants
             let mut best = f64::INFINITY;
+            let rounds = if only.as_deref().is_some_and(|o| o != name) {
+                0
+            } else {
+                rounds
+            };
             for _ in 0..rounds {
                 let start = std::time::Instant::now();
                 let mut acc = 0.0;
@@ -1911,9 +1907,9 @@ mod tests {
             "replay: {} poses; overlapping ({}) {:.0} ns per call, apart ({}) {:.0} ns per call",
             poses.len(),
             some.len(),
-            time(&some),
+            time(&some, "some"),
             none.len(),
-            time(&none)
+            time(&none, "none")
         );
     }
 

@@ -335,6 +335,7 @@ impl Simulation {
             torque: &mut torque,
             shear: &mut pl.shear,
             roll: &mut pl.roll,
+            witness: &mut pl.witness,
             touched: &mut pl.touched,
             active: &mut pl.active,
             cand: &mut self.cand,
@@ -496,6 +497,7 @@ struct BlockData<'a> {
     torque: &'a mut [Vec3],
     shear: &'a mut [Vec3],
     roll: &'a mut [Vec3],
+    witness: &'a mut [u32],
     touched: &'a mut [bool],
     active: &'a mut [bool],
     cand: &'a mut [u32],
@@ -511,6 +513,7 @@ impl<'a> BlockData<'a> {
         let (t0, t1) = self.torque.split_at_mut(np);
         let (h0, h1) = self.shear.split_at_mut(nk);
         let (r0, r1) = self.roll.split_at_mut(nk);
+        let (x0, x1) = self.witness.split_at_mut(nk);
         let (u0, u1) = self.touched.split_at_mut(nk);
         let (a0, a1) = self.active.split_at_mut(nk);
         let (c0, c1) = self.cand.split_at_mut(nk);
@@ -523,6 +526,7 @@ impl<'a> BlockData<'a> {
                 torque: t0,
                 shear: h0,
                 roll: r0,
+                witness: x0,
                 touched: u0,
                 active: a0,
                 cand: c0,
@@ -535,6 +539,7 @@ impl<'a> BlockData<'a> {
                 torque: t1,
                 shear: h1,
                 roll: r1,
+                witness: x1,
                 touched: u1,
                 active: a1,
                 cand: c1,
@@ -569,6 +574,7 @@ struct PairChunk<'a> {
     consts: &'a [PairConst],
     shear: &'a mut [Vec3],
     roll: &'a mut [Vec3],
+    witness: &'a mut [u32],
     touched: &'a mut [bool],
     active: &'a mut [bool],
     cand: &'a mut [u32],
@@ -607,6 +613,7 @@ impl ForceCtx<'_> {
             torque,
             shear,
             roll,
+            witness,
             touched,
             active,
             cand,
@@ -621,6 +628,7 @@ impl ForceCtx<'_> {
             consts: &l.consts[k0..k1],
             shear: &mut shear[..k1 - k0],
             roll: &mut roll[..k1 - k0],
+            witness: &mut witness[..k1 - k0],
             touched: &mut touched[..k1 - k0],
             active: &mut active[..k1 - k0],
             cand: &mut cand[..k1 - k0],
@@ -732,7 +740,7 @@ impl ForceCtx<'_> {
                 shear: ch.shear[k],
                 roll: ch.roll[k],
             };
-            let hit = self.pair(i, j, ch.cut_sq[k], &ch.consts[k], &mut h);
+            let hit = self.pair(i, j, ch.cut_sq[k], &ch.consts[k], &mut h, &mut ch.witness[k]);
             ch.shear[k] = h.shear;
             ch.roll[k] = h.roll;
             if let Some((f, delta)) = hit {
@@ -748,7 +756,15 @@ impl ForceCtx<'_> {
     /// One listed pair: `Some((force, δ))` in contact, `None` out of touch (a mesh pair's
     /// history ends with the contact; a sphere pair keeps its stale history, §5.2).
     #[inline(always)]
-    fn pair(&self, i: usize, j: usize, cut_sq: Real, c: &PairConst, hist: &mut History) -> Option<(PairForce, Real)> {
+    fn pair(
+        &self,
+        i: usize,
+        j: usize,
+        cut_sq: Real,
+        c: &PairConst,
+        hist: &mut History,
+        witness: &mut u32,
+    ) -> Option<(PairForce, Real)> {
         let p = self.p;
         let dx = p.pos[i] - p.pos[j];
         let rsq = dx.length_squared();
@@ -757,7 +773,18 @@ impl ForceCtx<'_> {
         }
         if p.rigid[i] {
             // both are mesh bodies (the lists hold no mixed pairs)
-            let r = mesh_pair(p, self.shapes, self.table, &self.opt, i, j, hist, self.dt, self.update);
+            let r = mesh_pair(
+                p,
+                self.shapes,
+                self.table,
+                &self.opt,
+                i,
+                j,
+                hist,
+                witness,
+                self.dt,
+                self.update,
+            );
             if r.is_none() {
                 *hist = History::default();
             }
@@ -866,11 +893,12 @@ fn mesh_pair(
     i: usize,
     j: usize,
     hist: &mut crate::contact::History,
+    witness: &mut u32,
     dt: Real,
     update: bool,
 ) -> Option<(PairForce, Real)> {
     let (a, b) = (convex_of(shapes, p, i)?, convex_of(shapes, p, j)?);
-    let g = mesh_mesh::contact(a, p.pos[i], p.orient[i], b, p.pos[j], p.orient[j])?;
+    let g = mesh_mesh::contact(a, p.pos[i], p.orient[i], b, p.pos[j], p.orient[j], witness)?;
     let par = table.get(p.material[i] as usize, p.material[j] as usize);
     let c_l = 0.5 * (curvature_of(shapes, p, i) + curvature_of(shapes, p, j));
     Some(volumetric::force(

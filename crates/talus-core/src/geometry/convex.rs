@@ -345,9 +345,30 @@ pub struct Overlap {
 /// clipping finds those separations itself (the piece vanishes). When the reference face is
 /// A's, B is clipped in B's frame and the results are turned into A's.
 pub fn overlap_convex(a: &ConvexPolyhedron, b: &ConvexPolyhedron, q: Quat, t: Vec3) -> Option<Overlap> {
+    overlap_convex_with(a, b, q, t, &mut { NO_WITNESS })
+}
+
+/// No separating face remembered (see [`overlap_convex_with`]).
+pub const NO_WITNESS: u32 = u32::MAX;
+
+/// [`overlap_convex`] with a separating face remembered between calls for the same pair of
+/// bodies (in the same order): `witness` holds the face of A (its index) or of B (index | 1 << 31)
+/// that separated them at the last call, or [`NO_WITNESS`]. When that face still separates them
+/// (the other body's exact depth below its plane within the clipping tolerance), the call ends
+/// there (about 15 dot products); otherwise it runs the whole test and remembers the face that
+/// separates them, if one of those it tests does. Bodies move little between steps, so most
+/// separated pairs of a settling bed end at once. The result is the same either way: a face
+/// the other body does not reach below leaves no overlap whatever the other planes do.
+pub fn overlap_convex_with(
+    a: &ConvexPolyhedron,
+    b: &ConvexPolyhedron,
+    q: Quat,
+    t: Vec3,
+    witness: &mut u32,
+) -> Option<Overlap> {
     CLIPPER.with(|c| {
         let mut c = c.borrow_mut();
-        if !c.clip_pair(a, b, q, t) {
+        if !c.clip_pair(a, b, q, t, witness) {
             return None;
         }
         let o = c.integrate()?;
@@ -789,20 +810,18 @@ impl Clipper {
         }
     }
 
-    /// The face of `x` whose plane the sphere (c, r) reaches least into (largest n·c − o), or
-    /// `None` when the sphere lies wholly outside some face plane (a separating plane).
-    fn facing(x: &ConvexPolyhedron, c: Vec3, r: Real) -> Option<usize> {
+    /// The face of `x` whose plane the sphere (c, r) reaches least into (largest n·c − o), and
+    /// whether the sphere lies wholly outside that plane (a separating plane).
+    fn facing(x: &ConvexPolyhedron, c: Vec3, r: Real) -> (usize, bool) {
         let (mut best_s, mut best) = (Real::NEG_INFINITY, 0usize);
-        let mut apart = false;
         for (k, f) in x.planes.iter().enumerate() {
             let s = f.normal.dot(c) - f.offset;
-            apart |= s >= r;
             // branch-free: where the maximum lies is unpredictable
             let better = s > best_s;
             best_s = if better { s } else { best_s };
             best = if better { k } else { best };
         }
-        (!apart).then_some(best)
+        (best, best_s >= r)
     }
 
     /// min over `pos` of m·p, plus `shift`: the signed depth of a body's lowest point below a
@@ -813,7 +832,7 @@ impl Clipper {
 
     /// Clips one body by the other's planes, leaving P = A ∩ B as the working polyhedron (in A's
     /// frame, or in B's when `self.in_b`); false when the overlap is empty.
-    fn clip_pair(&mut self, a: &ConvexPolyhedron, b: &ConvexPolyhedron, q: Quat, t: Vec3) -> bool {
+    fn clip_pair(&mut self, a: &ConvexPolyhedron, b: &ConvexPolyhedron, q: Quat, t: Vec3, witness: &mut u32) -> bool {
         let (ra, rb) = (a.bounding_radius, b.bounding_radius);
         let cb = q * b.centre + t;
         if (cb - a.centre).length_squared() >= (ra + rb) * (ra + rb) {
@@ -823,18 +842,46 @@ impl Clipper {
         // Poses: B in A's frame x_A = q x_B + t; A in B's frame x_B = qi x_A + ti.
         let qi = q.inverse();
         let ti = -(qi * t);
-        let ca = qi * a.centre + ti;
+        // The depth of B below A's face k, and of A below B's face k.
+        let below_a = |k: usize| {
+            let p = a.planes[k];
+            Self::lowest(&b.vertices, qi * p.normal, p.normal.dot(t) - p.offset)
+        };
+        let below_b = |k: usize| {
+            let p = b.planes[k];
+            Self::lowest(&a.vertices, q * p.normal, p.normal.dot(ti) - p.offset)
+        };
+        const OF_B: u32 = 1 << 31;
+        if *witness != NO_WITNESS {
+            let (k, of_b) = ((*witness & !OF_B) as usize, *witness & OF_B != 0);
+            let n_faces = if of_b { b.planes.len() } else { a.planes.len() };
+            if k < n_faces && (if of_b { below_b(k) } else { below_a(k) }) >= -eps {
+                return false;
+            }
+            *witness = NO_WITNESS;
+        }
 
         // Each body's face planes against the other's bounding sphere; for the face of each that
         // faces the other most, the other's exact depth below its plane (separating-axis tests
         // on both normals).
-        let (Some(fa), Some(fb)) = (Self::facing(a, cb, rb), Self::facing(b, ca, ra)) else {
+        let (fa, apart) = Self::facing(a, cb, rb);
+        if apart {
+            *witness = fa as u32;
             return false;
-        };
-        let (pa, pb) = (a.planes[fa], b.planes[fb]);
-        let sep_a = Self::lowest(&b.vertices, qi * pa.normal, pa.normal.dot(t) - pa.offset);
-        let sep_b = Self::lowest(&a.vertices, q * pb.normal, pb.normal.dot(ti) - pb.offset);
-        if sep_a >= -eps || sep_b >= -eps {
+        }
+        let (fb, apart) = Self::facing(b, qi * a.centre + ti, ra);
+        if apart {
+            *witness = fb as u32 | OF_B;
+            return false;
+        }
+        let sep_a = below_a(fa);
+        if sep_a >= -eps {
+            *witness = fa as u32;
+            return false;
+        }
+        let sep_b = below_b(fb);
+        if sep_b >= -eps {
+            *witness = fb as u32 | OF_B;
             return false;
         }
         // (No further axis is tested apart: the line of centres separated only 4 of the bench's
@@ -1547,7 +1594,7 @@ mod tests {
             let q = rot(0.37 * f, 1.3 * f.sin(), 0.71 * f);
             let t = Vec3::new((0.9 * f).sin(), (1.7 * f).cos(), (0.3 * f).sin()) * 0.9;
             for b in [&cubep, &ico] {
-                if c.clip_pair(&cubep, b, q, t) {
+                if c.clip_pair(&cubep, b, q, t, &mut { NO_WITNESS }) {
                     let (sa, sb, ss) = per_kind_areas(&c);
                     let s = c.integrate().unwrap().area_vector;
                     assert!(vrel(s, sb + 0.5 * ss, 1.0) < 1e-15);
@@ -1557,7 +1604,11 @@ mod tests {
             }
         }
         // Cubes face to face with coincident side faces (shared faces present).
-        assert!(c.clip_pair(&cubep, &cubep, Quat::IDENTITY, Vec3::new(0.3, 0.0, 0.9)));
+        assert!(
+            c.clip_pair(&cubep, &cubep, Quat::IDENTITY, Vec3::new(0.3, 0.0, 0.9), &mut {
+                NO_WITNESS
+            })
+        );
         let (sa, sb, ss) = per_kind_areas(&c);
         assert!(ss.length() < 1e-15 && sa.length() > 0.1 && sb.length() > 0.1);
         worst = worst.max((sb + sa + ss).length());
@@ -1735,7 +1786,7 @@ mod tests {
             for (a, b, vmin) in [(&c, &c, 1.0), (&c, &ico, 1.0), (&ico, &c, 1.0), (&ico, &ico, vico)] {
                 // Closed clipped surface (no cap lost), and the same volume either way round.
                 let mut cl = Clipper::default();
-                if cl.clip_pair(a, b, q, t) {
+                if cl.clip_pair(a, b, q, t, &mut { NO_WITNESS }) {
                     let (sa, sb, ss) = per_kind_areas(&cl);
                     assert!((sa + sb + ss).length() < 1e-12, "{i}: open clipped surface");
                 }
@@ -1859,6 +1910,38 @@ mod tests {
             }
         }
         assert!(n > poses.len() / 4 && n < poses.len(), "{n} of {}", poses.len());
+    }
+
+    #[test]
+    fn a_remembered_separating_face_changes_no_result() {
+        // Each of the bench's poses reached from a farther one (as a pair closes in between two
+        // steps), then again (it has not moved), and with the witness left by the previous,
+        // unrelated pose: the same result, bit for bit, as without a witness.
+        let (p, poses) = bench_poses();
+        let (mut kept, mut apart) = (0, 0);
+        let mut stale = NO_WITNESS;
+        for &(q, t) in &poses {
+            let exact = overlap_convex(&p, &p, q, t);
+            let mut w = NO_WITNESS;
+            overlap_convex_with(&p, &p, q, t * 1.02, &mut w);
+            assert_eq!(overlap_convex_with(&p, &p, q, t, &mut w), exact);
+            let before = w;
+            assert_eq!(overlap_convex_with(&p, &p, q, t, &mut w), exact);
+            if exact.is_none() {
+                apart += 1;
+                // a face that separates them still does
+                kept += (before != NO_WITNESS && w == before) as usize;
+            }
+            assert_eq!(overlap_convex_with(&p, &p, q, t, &mut stale), exact);
+        }
+        // most separations are found by a face (the rest by clipping to nothing)
+        assert!(kept * 10 > apart * 6, "{kept} of {apart}");
+        // a witness that is not a face of the body is ignored
+        let (q, t) = poses[0];
+        assert_eq!(
+            overlap_convex_with(&p, &p, q, t, &mut 12345),
+            overlap_convex(&p, &p, q, t)
+        );
     }
 
     /// Replays the bench's poses: time per call, overlapping and apart. A measuring tool, not

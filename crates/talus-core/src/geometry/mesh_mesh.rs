@@ -1,11 +1,13 @@
 //! Mesh particle against mesh particle: exact overlap of two convex polyhedra, computed in the
 //! first body's frame (no per-step rebuild of either body's data), returned in world frame.
 
-use super::convex::{overlap_convex, ConvexPolyhedron};
+use super::convex::{overlap_convex_with, ConvexPolyhedron};
 use crate::contact::volumetric::VolumeContact;
 use crate::{Quat, Vec3};
 
 /// Overlap of body i (polyhedron `a`, centre of mass `xi`, orientation `qi`) with body j.
+/// `witness`: the pair's separating face from the last call (see
+/// [`overlap_convex_with`]; `NO_WITNESS` to start), updated.
 #[inline]
 pub fn contact(
     a: &ConvexPolyhedron,
@@ -14,9 +16,10 @@ pub fn contact(
     b: &ConvexPolyhedron,
     xj: Vec3,
     qj: Quat,
+    witness: &mut u32,
 ) -> Option<VolumeContact> {
     let inv = qi.inverse();
-    let ov = overlap_convex(a, b, inv * qj, inv * (xj - xi))?;
+    let ov = overlap_convex_with(a, b, inv * qj, inv * (xj - xi), witness)?;
     Some(VolumeContact {
         volume: ov.volume,
         centre: xi + qi * ov.centroid,

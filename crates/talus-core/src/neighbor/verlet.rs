@@ -8,6 +8,7 @@
 
 use super::{CellGrid, IntMap};
 use crate::contact::History;
+use crate::geometry::convex::NO_WITNESS;
 use crate::geometry::sphere_sphere::{effective_mass, effective_radius};
 use crate::particles::Particles;
 use crate::wall::Wall;
@@ -33,6 +34,10 @@ pub struct PairList {
     pub shear: Vec<Vec3>,
     /// Rolling history of each pair (`History::roll`).
     pub roll: Vec<Vec3>,
+    /// Mesh pairs: the face that separated the two bodies at the last force evaluation
+    /// (`geometry::convex::overlap_convex_with`), a cache that only saves time; reset by every
+    /// rebuild.
+    pub witness: Vec<u32>,
     /// Touched (in contact) at some force evaluation since the last rebuild.
     pub touched: Vec<bool>,
     /// In contact at the latest force evaluation (its force slot is valid).
@@ -178,6 +183,8 @@ impl PairList {
         }));
         self.shear.clear();
         self.roll.clear();
+        self.witness.clear();
+        self.witness.resize(self.pairs.len(), NO_WITNESS);
         self.touched.clear();
         self.active.clear();
         self.active.resize(self.pairs.len(), false);

@@ -67,8 +67,8 @@ pub fn force(
     let ur = i.v - j.v + i.w.cross(ri) - j.w.cross(rj);
     let un = ur.dot(n);
     let ut = ur - n * un;
-    let le = p.restitution.ln();
-    let damp = le.abs() / (le * le + std::f64::consts::PI * std::f64::consts::PI).sqrt();
+    // |ln e| / sqrt(ln² e + π²): the pair's |β| (computed once with the table, the same bits)
+    let damp = p.beta.abs();
     let (fn_, kt) = match opt.mesh_model {
         MeshModel::Volumetric => {
             // F_n = k_n δ° + β sqrt(k_n M*)(−u_n), β = √5 |ln e|/sqrt(ln²e + π²); k_t = 8 G* A_c/l_c

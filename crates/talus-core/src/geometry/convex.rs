@@ -574,6 +574,15 @@ struct CutScratch {
 /// through the kept ones to the next does it instead (r3d's rule). Any kept subset gives a
 /// consistent closed graph. Returns whether it had to walk.
 fn cut(src: Src, d: &[Real], cap: u32, n_labels: usize, dst: &mut Graph, sc: &mut CutScratch) -> bool {
+    if d[..src.pos.len()].iter().filter(|&&x| x <= 0.0).count() == 1 {
+        cut_to_cone(src, d, cap, dst);
+        return false;
+    }
+    cut_general(src, d, cap, n_labels, dst, sc)
+}
+
+/// [`cut`] for any kept subset.
+fn cut_general(src: Src, d: &[Real], cap: u32, n_labels: usize, dst: &mut Graph, sc: &mut CutScratch) -> bool {
     let (nv, m) = (src.pos.len(), src.nbr.len());
     let CutScratch {
         kept,
@@ -672,6 +681,41 @@ fn cut(src: Src, d: &[Real], cap: u32, n_labels: usize, dst: &mut Graph, sc: &mu
         dst.nbr[dst.start[cur as usize] as usize + 1] = x;
     }
     true
+}
+
+/// [`cut`] when one vertex v is kept (a corner poking through a face: nearly every first cut of
+/// a settled bed, and most later ones): the piece is the cone from v to one new vertex on each
+/// of its edges, the same graph, vertex for vertex and bit for bit, as the general cut makes.
+/// New vertex i (on the edge to neighbour i) has the slots (v, new i − 1, new i + 1) with the
+/// faces (before edge i, the cap, after edge i).
+fn cut_to_cone(src: Src, d: &[Real], cap: u32, dst: &mut Graph) {
+    let nv = src.pos.len();
+    let mut v = 0;
+    for (i, &x) in d[..nv].iter().enumerate() {
+        // branch-free: where the kept vertex lies is unpredictable
+        v = if x <= 0.0 { i } else { v };
+    }
+    let (s, e) = (src.start[v] as usize, src.start[v + 1] as usize);
+    let k = e - s;
+    dst.reserve(k + 1, 4 * k);
+    let (pv, dv) = (src.pos[v], d[v]);
+    dst.pos[0] = pv;
+    dst.start[0] = 0;
+    for i in 0..k {
+        let w = src.nbr[s + i] as usize;
+        let (pw, dw) = (src.pos[w], d[w]);
+        let (x, base) = (i + 1, k + 3 * i);
+        dst.nbr[i] = x as u32;
+        dst.lab[i] = src.lab[s + i];
+        dst.pos[x] = pv + (pw - pv) * (dv / (dv - dw));
+        dst.start[x] = base as u32;
+        let prev = if i == 0 { k - 1 } else { i - 1 };
+        let next = if i + 1 == k { 0 } else { i + 1 };
+        dst.nbr[base..base + 3].copy_from_slice(&[0, prev as u32 + 1, next as u32 + 1]);
+        dst.lab[base..base + 3].copy_from_slice(&[src.lab[s + prev], cap, src.lab[s + i]]);
+    }
+    dst.start[k + 1] = (4 * k) as u32;
+    (dst.nv, dst.ns) = (k + 1, 4 * k);
 }
 
 /// Scratch buffers of the clipping (reused between calls).
@@ -1016,14 +1060,17 @@ impl Clipper {
                 weight,
             } = self.tab[l as usize];
             let (pv, pw) = (v - r, w - r);
-            let c = n * (o - n.dot(r));
+            // c = h n, the foot of r on the plane; 6 × the tetrahedron's volume is c·(pv × pw)
+            let h = o - n.dot(r);
             let cr = pv.cross(pw);
-            let v6 = c.dot(cr);
+            let e = n.dot(cr);
+            let v6 = h * e;
             vol6 += v6;
-            moment += v6 * (c + pv + pw);
-            // Σ over a face's edges of v × w is twice its vector area.
-            s += n * (0.5 * weight * n.dot(cr));
+            moment += v6 * (n * h + pv + pw);
+            // Σ over a face's edges of n·(v × w) is twice its area.
+            s += n * (weight * e);
         });
+        let s = 0.5 * s;
         let volume = vol6 / 6.0;
         if !volume.is_finite() || volume <= 0.0 {
             return None;
@@ -1235,6 +1282,43 @@ mod tests {
         }
         println!("kept subsets: {} linked by label, {} by walking", walked[0], walked[1]);
         assert!(walked[0] > 100 && walked[1] > 10, "{walked:?}");
+    }
+
+    #[test]
+    fn a_corner_cut_off_is_the_general_cut_bit_for_bit() {
+        // Each corner of a cube, an icosahedron and an icosphere kept alone by a plane across
+        // its edges (and by one through it): the cone is the general cut's graph exactly.
+        let mut n = 0;
+        for p in [poly(&cube()), poly(&icosahedron()), poly(&icosphere(2, 1.0))] {
+            for v in 0..p.vertices.len() {
+                let dir = (p.vertices[v] - p.centre).normalize();
+                let top = dir.dot(p.vertices[v]);
+                for depth in [0.0, 1e-3, 0.05] {
+                    let d: Vec<Real> = p.vertices.iter().map(|&x| top - depth - dir.dot(x)).collect();
+                    let d: Vec<Real> = d.iter().map(|&x| if x.abs() < 1e-15 { 0.0 } else { x }).collect();
+                    if d.iter().filter(|&&x| x <= 0.0).count() != 1 {
+                        continue;
+                    }
+                    let (mut g1, mut g2, mut sc) = (Graph::default(), Graph::default(), CutScratch::default());
+                    let cap = p.faces.len() as u32;
+                    cut_to_cone(Src::of_body(&p), &d, cap, &mut g1);
+                    cut_general(Src::of_body(&p), &d, cap, p.faces.len() + 1, &mut g2, &mut sc);
+                    check_graph(&g1);
+                    let bits = |g: &Graph| {
+                        g.pos()
+                            .iter()
+                            .map(|x| x.to_array().map(f64::to_bits))
+                            .collect::<Vec<_>>()
+                    };
+                    assert_eq!(bits(&g1), bits(&g2));
+                    assert_eq!(g1.start[..=g1.nv], g2.start[..=g2.nv]);
+                    assert_eq!(g1.nbr[..g1.ns], g2.nbr[..g2.ns]);
+                    assert_eq!(g1.lab[..g1.ns], g2.lab[..g2.ns]);
+                    n += 1;
+                }
+            }
+        }
+        assert!(n > 100, "{n}");
     }
 
     #[test]

@@ -896,48 +896,81 @@ impl Clipper {
             Self::lowest(&a.vertices, q * p.normal, p.normal.dot(ti) - p.offset)
         };
         const OF_B: u32 = 1 << 31;
+        // The face remembered from the last call: if the other body still does not reach
+        // below its plane, they are apart; if it does, the face serves as the reference again.
+        let mut remembered = None;
         if *witness != NO_WITNESS {
             let (k, of_b) = ((*witness & !OF_B) as usize, *witness & OF_B != 0);
-            let n_faces = if of_b { b.planes.len() } else { a.planes.len() };
-            if k < n_faces && (if of_b { below_b(k) } else { below_a(k) }) >= -eps {
-                return false;
+            if k < if of_b { b.planes.len() } else { a.planes.len() } {
+                if (if of_b { below_b(k) } else { below_a(k) }) >= -eps {
+                    return false;
+                }
+                remembered = Some((!of_b, k));
             }
+        }
+        let (a_ref, fx) = match remembered {
+            Some(r) => r,
+            None => {
+                // Each body's face planes against the other's bounding sphere; for the face of
+                // each that faces the other most, the other's exact depth below its plane
+                // (separating-axis tests on both normals). (No further axis is tested apart: the
+                // line of centres separated only 4 of the bench's 335 separated poses that these
+                // two missed, and the clipping finds those empty itself.)
+                let (fa, apart) = Self::facing(a, cb, rb);
+                if apart {
+                    *witness = fa as u32;
+                    return false;
+                }
+                let (fb, apart) = Self::facing(b, qi * a.centre + ti, ra);
+                if apart {
+                    *witness = fb as u32 | OF_B;
+                    return false;
+                }
+                let sep_a = below_a(fa);
+                if sep_a >= -eps {
+                    *witness = fa as u32;
+                    return false;
+                }
+                let sep_b = below_b(fb);
+                if sep_b >= -eps {
+                    *witness = fb as u32 | OF_B;
+                    return false;
+                }
+                // The reference face: of those two, the one the other body reaches least below
+                // (a reference face as in polyhedral contact clipping).
+                if sep_a >= sep_b {
+                    (true, fa)
+                } else {
+                    (false, fb)
+                }
+            }
+        };
+        *witness = if a_ref { fx as u32 } else { fx as u32 | OF_B };
+        let touching = self.clip_by_reference(a, b, (q, t), (qi, ti), a_ref, fx, eps);
+        if !touching {
+            // found apart only by clipping: test every face again next time
             *witness = NO_WITNESS;
         }
+        touching
+    }
 
-        // Each body's face planes against the other's bounding sphere; for the face of each that
-        // faces the other most, the other's exact depth below its plane (separating-axis tests
-        // on both normals).
-        let (fa, apart) = Self::facing(a, cb, rb);
-        if apart {
-            *witness = fa as u32;
-            return false;
-        }
-        let (fb, apart) = Self::facing(b, qi * a.centre + ti, ra);
-        if apart {
-            *witness = fb as u32 | OF_B;
-            return false;
-        }
-        let sep_a = below_a(fa);
-        if sep_a >= -eps {
-            *witness = fa as u32;
-            return false;
-        }
-        let sep_b = below_b(fb);
-        if sep_b >= -eps {
-            *witness = fb as u32 | OF_B;
-            return false;
-        }
-        // (No further axis is tested apart: the line of centres separated only 4 of the bench's
-        // 335 separated poses that these two missed, and the clipping finds those empty itself.)
-
-        // The reference face: of those two, the one the other body reaches least below (a
-        // reference face as in polyhedral contact clipping). The other body Y is cut by its
-        // plane first, straight from Y's own graph: for a corner or an edge into a face, that
-        // leaves only the small piece of Y beyond the face. The work is in Y's frame; X's
-        // pose there is (qx, tx), Y's in X's frame (qy, ty).
-        let a_ref = sep_a >= sep_b;
-        let (x, y, fx, wy) = if a_ref { (a, b, fa, 1.0) } else { (b, a, fb, 0.0) };
+    /// The rest of [`Self::clip_pair`]: the other body Y is cut by the plane of the reference
+    /// face `fx` (of A when `a_ref`, else of B) first, straight from Y's own graph: for a corner
+    /// or an edge into a face, that leaves only the small piece of Y beyond the face; then by the
+    /// reference body's other planes that reach it. The work is in Y's frame; X's pose there is
+    /// (qx, tx), Y's in X's frame (qy, ty). `(q, t)`: B's pose in A's frame, `(qi, ti)` A's in B's.
+    #[allow(clippy::too_many_arguments)]
+    fn clip_by_reference(
+        &mut self,
+        a: &ConvexPolyhedron,
+        b: &ConvexPolyhedron,
+        (q, t): (Quat, Vec3),
+        (qi, ti): (Quat, Vec3),
+        a_ref: bool,
+        fx: usize,
+        eps: Real,
+    ) -> bool {
+        let (x, y, wy) = if a_ref { (a, b, 1.0) } else { (b, a, 0.0) };
         let ((qx, tx), (qy, ty)) = if a_ref { ((qi, ti), (q, t)) } else { ((q, t), (qi, ti)) };
         self.in_b = a_ref;
         let f = x.planes[fx];
@@ -1997,29 +2030,44 @@ mod tests {
     }
 
     #[test]
-    fn a_remembered_separating_face_changes_no_result() {
+    fn a_remembered_face_changes_no_result() {
         // Each of the bench's poses reached from a farther one (as a pair closes in between two
         // steps), then again (it has not moved), and with the witness left by the previous,
-        // unrelated pose: the same result, bit for bit, as without a witness.
+        // unrelated pose: the same result as without a witness (bit for bit where they are
+        // apart; to round-off where a remembered reference face leads the clipping).
         let (p, poses) = bench_poses();
-        let (mut kept, mut apart) = (0, 0);
+        let vol = mass_properties(&read_stl("icosahedron.stl").map(|v| v * 2.0)).volume;
+        let (mut kept, mut apart, mut worst) = (0, 0, 0.0f64);
         let mut stale = NO_WITNESS;
+        let mut same = |x: Option<Overlap>, y: Option<Overlap>| match (x, y) {
+            (Some(x), Some(y)) => {
+                let e = rel(x.volume, y.volume)
+                    .max((x.centroid - y.centroid).length() / p.bounding_radius)
+                    .max((x.area_vector - y.area_vector).length() / y.area_vector.length());
+                worst = worst.max(e);
+            }
+            (None, None) => {}
+            // only at a vanishing overlap (within the clipping tolerance)
+            (x, y) => assert!(x.or(y).unwrap().volume < 1e-12 * vol, "{x:?} vs {y:?}"),
+        };
         for &(q, t) in &poses {
             let exact = overlap_convex(&p, &p, q, t);
             let mut w = NO_WITNESS;
             overlap_convex_with(&p, &p, q, t * 1.02, &mut w);
-            assert_eq!(overlap_convex_with(&p, &p, q, t, &mut w), exact);
+            same(overlap_convex_with(&p, &p, q, t, &mut w), exact);
             let before = w;
-            assert_eq!(overlap_convex_with(&p, &p, q, t, &mut w), exact);
+            same(overlap_convex_with(&p, &p, q, t, &mut w), exact);
             if exact.is_none() {
                 apart += 1;
                 // a face that separates them still does
                 kept += (before != NO_WITNESS && w == before) as usize;
+                assert_eq!(overlap_convex_with(&p, &p, q, t, &mut w), None);
             }
-            assert_eq!(overlap_convex_with(&p, &p, q, t, &mut stale), exact);
+            same(overlap_convex_with(&p, &p, q, t, &mut stale), exact);
         }
+        println!("remembered faces: {kept} of {apart} separations kept, worst rel difference {worst:e}");
         // most separations are found by a face (the rest by clipping to nothing)
-        assert!(kept * 10 > apart * 6, "{kept} of {apart}");
+        assert!(kept * 10 > apart * 6 && worst < 1e-9, "{kept} of {apart}, {worst:e}");
         // a witness that is not a face of the body is ignored
         let (q, t) = poses[0];
         assert_eq!(
@@ -2033,7 +2081,8 @@ mod tests {
     /// for instruction and branch-miss counts, which the shared machine's load does not move,
     /// run the test binary under `valgrind --tool=cachegrind --branch-sim=yes` with
     /// `REPLAY_ROUNDS=0` and `=5` and take the difference (`REPLAY_SET=some` or `none`: only the
-    /// overlapping or the separated poses).
+    /// overlapping or the separated poses; `REPLAY_WITNESS=1`: each pose keeps what it remembered
+    /// from the last round, as a pair between steps).
     #[test]
     #[ignore]
     fn replay_bench_poses() {
@@ -2059,11 +2108,23 @@ mod tests {
             } else {
                 rounds
             };
+            // REPLAY_WITNESS=1: each pose keeps its witness from round to round (as a pair from
+            // step to step; a first, uncounted, call seeds it)
+            let remember = std::env::var("REPLAY_WITNESS").is_ok_and(|v| v == "1");
+            let mut witness = vec![NO_WITNESS; set.len()];
+            if remember {
+                for (&(q, t), w) in set.iter().zip(witness.iter_mut()) {
+                    overlap_convex_with(&p, &p, q, t, w);
+                }
+            }
             for _ in 0..rounds {
+                if !remember {
+                    witness.fill(NO_WITNESS);
+                }
                 let start = std::time::Instant::now();
                 let mut acc = 0.0;
-                for &(q, t) in set {
-                    acc += overlap_convex(&p, &p, q, std::hint::black_box(t)).map_or(0.0, |o| o.volume);
+                for (&(q, t), w) in set.iter().zip(witness.iter_mut()) {
+                    acc += overlap_convex_with(&p, &p, q, std::hint::black_box(t), w).map_or(0.0, |o| o.volume);
                 }
                 std::hint::black_box(acc);
                 best = best.min(start.elapsed().as_secs_f64() / set.len() as f64);

@@ -73,9 +73,18 @@ fn mul_axis(q: Quat, axis: usize, sh: Real, ch: Real) -> Quat {
 
 /// `x.sin_cos()`, by Taylor polynomials when |x| < 1/16 (a rotation per step is far smaller: the
 /// series' remainders, x¹¹/11! and x¹²/12!, are then below 1e-20 relative, so the result is within
-/// an ulp or two of the library's), else by the library.
+/// an ulp or two of the library's), else by the library. Below 2⁻¹⁰ (nearly every step: a body
+/// spinning at 100 rad/s turns 1e-4 rad per µs) two terms less: x⁷/7! and x⁶/6! are then below
+/// 2e-22 relative.
 #[inline]
 pub fn sin_cos_small(x: Real) -> (Real, Real) {
+    if x.abs() < 0.0009765625 {
+        let x2 = x * x;
+        return (
+            x + x * x2 * (-1.0 / 6.0 + x2 * (1.0 / 120.0)),
+            1.0 + x2 * (-0.5 + x2 * (1.0 / 24.0)),
+        );
+    }
     if x.abs() >= 0.0625 {
         return x.sin_cos();
     }
@@ -396,6 +405,8 @@ mod tests {
             for x in [
                 k as Real * 0.0625 / 20_000.0,
                 -(k as Real) * 0.0625 / 20_000.0,
+                k as Real * 0.001 / 20_000.0,
+                -(k as Real) * 0.001 / 20_000.0,
                 1e-300 * k as Real,
             ] {
                 let (s, c) = sin_cos_small(x);

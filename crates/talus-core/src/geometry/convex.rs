@@ -83,7 +83,10 @@ pub struct ConvexPolyhedron {
     start: Vec<u32>,
     nbr: Vec<u32>,
     lab: Vec<u32>,
-    /// The face planes as the clipper's plane table starts (weight 0: faces of A).
+    /// The face planes as the clipper's plane table starts: [weight 0 (the body is A), weight 1
+    /// (it is B)].
+    planes_as: [Vec<FacePlane>; 2],
+    /// The face planes (`planes_as[0]`).
     planes: Vec<FacePlane>,
 }
 
@@ -295,14 +298,17 @@ impl ConvexPolyhedron {
         let bounding_radius = vertices.iter().map(|v| v.distance(centre)).fold(0.0, Real::max);
         let origin_radius = vertices.iter().map(|v| v.length()).fold(0.0, Real::max);
         let (start, nbr, lab) = vertex_graph(vertices.len(), &faces)?;
-        let planes = faces
-            .iter()
-            .map(|f| FacePlane {
-                normal: f.normal,
-                offset: f.offset,
-                weight: 0.0,
-            })
-            .collect();
+        let planes_as = [0.0, 1.0].map(|weight| {
+            faces
+                .iter()
+                .map(|f| FacePlane {
+                    normal: f.normal,
+                    offset: f.offset,
+                    weight,
+                })
+                .collect::<Vec<_>>()
+        });
+        let planes = planes_as[0].clone();
         Ok(ConvexPolyhedron {
             vertices,
             faces,
@@ -312,6 +318,7 @@ impl ConvexPolyhedron {
             start,
             nbr,
             lab,
+            planes_as,
             planes,
         })
     }
@@ -574,8 +581,15 @@ struct CutScratch {
 /// through the kept ones to the next does it instead (r3d's rule). Any kept subset gives a
 /// consistent closed graph. Returns whether it had to walk.
 fn cut(src: Src, d: &[Real], cap: u32, n_labels: usize, dst: &mut Graph, sc: &mut CutScratch) -> bool {
-    if d[..src.pos.len()].iter().filter(|&&x| x <= 0.0).count() == 1 {
-        cut_to_cone(src, d, cap, dst);
+    // how many vertices are kept, and the last of them (branch-free: which is unpredictable)
+    let (mut n_kept, mut v) = (0usize, 0usize);
+    for (i, &x) in d[..src.pos.len()].iter().enumerate() {
+        let keep = x <= 0.0;
+        n_kept += keep as usize;
+        v ^= (v ^ i) & 0usize.wrapping_sub(keep as usize);
+    }
+    if n_kept == 1 {
+        cut_to_cone(src, d, v, cap, dst);
         return false;
     }
     cut_general(src, d, cap, n_labels, dst, sc)
@@ -683,18 +697,12 @@ fn cut_general(src: Src, d: &[Real], cap: u32, n_labels: usize, dst: &mut Graph,
     true
 }
 
-/// [`cut`] when one vertex v is kept (a corner poking through a face: nearly every first cut of
+/// [`cut`] when only vertex `v` is kept (a corner poking through a face: nearly every first cut of
 /// a settled bed, and most later ones): the piece is the cone from v to one new vertex on each
 /// of its edges, the same graph, vertex for vertex and bit for bit, as the general cut makes.
 /// New vertex i (on the edge to neighbour i) has the slots (v, new i − 1, new i + 1) with the
 /// faces (before edge i, the cap, after edge i).
-fn cut_to_cone(src: Src, d: &[Real], cap: u32, dst: &mut Graph) {
-    let nv = src.pos.len();
-    let mut v = 0;
-    for (i, &x) in d[..nv].iter().enumerate() {
-        // branch-free: where the kept vertex lies is unpredictable
-        v = if x <= 0.0 { i } else { v };
-    }
+fn cut_to_cone(src: Src, d: &[Real], v: usize, cap: u32, dst: &mut Graph) {
     let (s, e) = (src.start[v] as usize, src.start[v + 1] as usize);
     let k = e - s;
     dst.reserve(k + 1, 4 * k);
@@ -739,11 +747,11 @@ struct Clipper {
 }
 
 impl Clipper {
-    /// The plane table starts with `y`'s own faces, of weight `wy` in S.
+    /// The plane table starts with `y`'s own faces, of weight `wy` (0 or 1) in S.
     fn own_planes(&mut self, y: &ConvexPolyhedron, wy: Real) {
         self.wy = wy;
         self.tab.clear();
-        self.tab.extend(y.planes.iter().map(|p| FacePlane { weight: wy, ..*p }));
+        self.tab.extend_from_slice(&y.planes_as[(wy != 0.0) as usize]);
     }
 
     /// Loads `y` whole as the polyhedron to clip, its faces of weight `wy`.
@@ -1334,7 +1342,8 @@ mod tests {
                     }
                     let (mut g1, mut g2, mut sc) = (Graph::default(), Graph::default(), CutScratch::default());
                     let cap = p.faces.len() as u32;
-                    cut_to_cone(Src::of_body(&p), &d, cap, &mut g1);
+                    let v = d.iter().position(|&x| x <= 0.0).unwrap();
+                    cut_to_cone(Src::of_body(&p), &d, v, cap, &mut g1);
                     cut_general(Src::of_body(&p), &d, cap, p.faces.len() + 1, &mut g2, &mut sc);
                     check_graph(&g1);
                     let bits = |g: &Graph| {

@@ -18,7 +18,7 @@ use crate::geometry::{mesh_mesh, mesh_plane, sphere_plane, sphere_sphere};
 use crate::integrate;
 use crate::material::{Material, PairTable};
 use crate::math::Aabb;
-use crate::neighbor::verlet::{PairConst, SavedHistory};
+use crate::neighbor::verlet::SavedHistory;
 use crate::neighbor::{CellGrid, PairList, WallList};
 use crate::par;
 use crate::particles::Particles;
@@ -324,7 +324,6 @@ impl Simulation {
         let lists = Lists {
             pairs: &pl.pairs,
             cut_sq: &pl.cut_sq,
-            consts: &pl.consts,
             block_start: &pl.block_start,
             block: pl.block(),
             walls: &wl.entries,
@@ -482,7 +481,6 @@ impl Acc {
 struct Lists<'a> {
     pairs: &'a [[u32; 2]],
     cut_sq: &'a [Real],
-    consts: &'a [PairConst],
     block_start: &'a [u32],
     /// Particles per block.
     block: usize,
@@ -571,7 +569,6 @@ struct PairChunk<'a> {
     base: usize,
     pairs: &'a [[u32; 2]],
     cut_sq: &'a [Real],
-    consts: &'a [PairConst],
     shear: &'a mut [Vec3],
     roll: &'a mut [Vec3],
     witness: &'a mut [u32],
@@ -625,7 +622,6 @@ impl ForceCtx<'_> {
             base: k0,
             pairs: &l.pairs[k0..k1],
             cut_sq: &l.cut_sq[k0..k1],
-            consts: &l.consts[k0..k1],
             shear: &mut shear[..k1 - k0],
             roll: &mut roll[..k1 - k0],
             witness: &mut witness[..k1 - k0],
@@ -705,8 +701,10 @@ impl ForceCtx<'_> {
                     b.vj.set(l, p.vel[j]);
                     b.wi.set(l, p.omega[i]);
                     b.wj.set(l, p.omega[j]);
-                    b.reff.0[l] = ch.consts[k].reff;
-                    b.meff.0[l] = ch.consts[k].meff;
+                    // R* and m* per contact (LIGGGHTS's expressions; reading them from a
+                    // per-pair column instead streams 16 more bytes per listed pair)
+                    b.reff.0[l] = sphere_sphere::effective_radius(p.radius[i], p.radius[j]);
+                    b.meff.0[l] = sphere_sphere::effective_mass(p.mass[i], p.mass[j]);
                     if !single {
                         b.set_params(l, self.table.get(p.material[i] as usize, p.material[j] as usize));
                     }
@@ -740,7 +738,7 @@ impl ForceCtx<'_> {
                 shear: ch.shear[k],
                 roll: ch.roll[k],
             };
-            let hit = self.pair(i, j, ch.cut_sq[k], &ch.consts[k], &mut h, &mut ch.witness[k]);
+            let hit = self.pair(i, j, ch.cut_sq[k], &mut h, &mut ch.witness[k]);
             ch.shear[k] = h.shear;
             ch.roll[k] = h.roll;
             if let Some((f, delta)) = hit {
@@ -761,7 +759,6 @@ impl ForceCtx<'_> {
         i: usize,
         j: usize,
         cut_sq: Real,
-        c: &PairConst,
         hist: &mut History,
         witness: &mut u32,
     ) -> Option<(PairForce, Real)> {
@@ -802,7 +799,11 @@ impl ForceCtx<'_> {
             v: p.vel[j],
             w: p.omega[j],
         };
-        let kin = sphere_sphere::kinematics_with(dx, rsq, &bi, &bj, c.reff, c.meff);
+        let (reff, meff) = (
+            sphere_sphere::effective_radius(bi.r, bj.r),
+            sphere_sphere::effective_mass(bi.m, bj.m),
+        );
+        let kin = sphere_sphere::kinematics_with(dx, rsq, &bi, &bj, reff, meff);
         let par = self.table.get(p.material[i] as usize, p.material[j] as usize);
         let w_rel = p.omega[i] - p.omega[j];
         let f = hertz_mindlin::pair_force(par, &self.opt, &kin, w_rel, hist, self.dt, self.update);

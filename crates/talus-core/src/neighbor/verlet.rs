@@ -9,7 +9,6 @@
 use super::{CellGrid, IntMap};
 use crate::contact::History;
 use crate::geometry::convex::NO_WITNESS;
-use crate::geometry::sphere_sphere::{effective_mass, effective_radius};
 use crate::particles::Particles;
 use crate::wall::Wall;
 use crate::{Real, Vec3};
@@ -26,8 +25,6 @@ pub struct PairList {
     pub pairs: Vec<[u32; 2]>,
     /// Contact when |x_i − x_j|² < `cut_sq` = (r_i + r_j)² (streamed for every listed pair).
     pub cut_sq: Vec<Real>,
-    /// Per-pair constants of the contact law (read for contacts only), computed at the build.
-    pub consts: Vec<PairConst>,
     /// Tangential history of each pair (`History::shear`), oriented as stored (i is body i).
     /// Kept apart from the rolling history so that runs without rolling resistance stream half
     /// the bytes.
@@ -74,16 +71,6 @@ pub fn block_size(p: &Particles) -> usize {
     } else {
         BLOCK
     }
-}
-
-/// What does not change while a pair is listed (evaluated as the contact law would, so the
-/// same bits).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct PairConst {
-    /// Effective radius R*.
-    pub reff: Real,
-    /// Effective mass m*.
-    pub meff: Real,
 }
 
 /// Sphere–wall candidates: every particle within `r + skin` of a wall at the last rebuild.
@@ -172,14 +159,6 @@ impl PairList {
         self.cut_sq.extend(self.pairs.iter().map(|&[i, j]| {
             let rsum = p.radius[i as usize] + p.radius[j as usize];
             rsum * rsum
-        }));
-        self.consts.clear();
-        self.consts.extend(self.pairs.iter().map(|&[i, j]| {
-            let (i, j) = (i as usize, j as usize);
-            PairConst {
-                reff: effective_radius(p.radius[i], p.radius[j]),
-                meff: effective_mass(p.mass[i], p.mass[j]),
-            }
         }));
         self.shear.clear();
         self.roll.clear();

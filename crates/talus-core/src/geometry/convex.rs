@@ -358,14 +358,17 @@ pub fn overlap_convex(a: &ConvexPolyhedron, b: &ConvexPolyhedron, q: Quat, t: Ve
 /// No separating face remembered (see [`overlap_convex_with`]).
 pub const NO_WITNESS: u32 = u32::MAX;
 
-/// [`overlap_convex`] with a separating face remembered between calls for the same pair of
-/// bodies (in the same order): `witness` holds the face of A (its index) or of B (index | 1 << 31)
-/// that separated them at the last call, or [`NO_WITNESS`]. When that face still separates them
-/// (the other body's exact depth below its plane within the clipping tolerance), the call ends
-/// there (about 15 dot products); otherwise it runs the whole test and remembers the face that
-/// separates them, if one of those it tests does. Bodies move little between steps, so most
-/// separated pairs of a settling bed end at once. The result is the same either way: a face
-/// the other body does not reach below leaves no overlap whatever the other planes do.
+/// [`overlap_convex`] with a face remembered between calls for the same pair of bodies (in the
+/// same order): `witness` holds the face of A (its index) or of B (index | 1 << 31) that
+/// separated them, or served as the reference face, at the last call; or [`NO_WITNESS`]. If the
+/// other body still does not reach below that face's plane (its exact depth, within the
+/// clipping tolerance), the call ends there (about 15 dot products); if it does, the face is the
+/// reference face again and both bodies' face scans are skipped. Otherwise (no witness) the whole
+/// test runs and remembers the face that separated them or the reference face; a pair found
+/// apart only by clipping remembers nothing. Bodies move little between steps, so most
+/// separated pairs of a settling bed end at once. Apart, the result is the same either way (a
+/// face the other body does not reach below leaves no overlap whatever the other planes do);
+/// touching, it is the same polyhedron clipped in another order: equal to round-off.
 pub fn overlap_convex_with(
     a: &ConvexPolyhedron,
     b: &ConvexPolyhedron,

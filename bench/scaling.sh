@@ -2,8 +2,8 @@
 # How Talus's cost grows with the particle count and the thread count (performance issue):
 # the settling bed of bench/settle/scene.toml at about 1e3, 1e4 and 1e5 spheres, 0.05 s
 # (5000 steps of 1e-5 s), on 1 and 2 threads. Prints particle-steps per second, nanoseconds per
-# particle-step, the 2-thread speed-up and the stage times; each case runs --repeat times and
-# the fastest run counts (the machines are noisy). Results are deterministic: the script checks
+# particle-step, the 2-thread speed-up and the stage times; each case runs --repeat times (ten
+# times that below 5000 particles) and the fastest run counts (the machines are noisy). Results are deterministic: the script checks
 # that every run of a count ends in a byte-identical final.csv.
 # Usage: bench/scaling.sh [--counts "1000 10000 100000"] [--threads "1 2"] [--tend 0.05] [--repeat 3] [--out out/scaling]
 set -euo pipefail
@@ -30,8 +30,12 @@ for n in $counts; do
       id++; printf "%d,%.9g,%.9g,%.9g\n", id, g + (ix + 0.5) * (d + g) + 1e-7 * (rand() - 0.5),
         g + (iy + 0.5) * (d + g), g + (iz + 0.5) * (d + g) + 1e-7 * (rand() - 0.5) } }' > "$csv"
   # the thread counts alternate within each repetition, so that a busy minute on the shared
-  # machine hits all of them alike; the fastest run of each counts
-  for r in $(seq "$repeat"); do
+  # machine hits all of them alike; the fastest run of each counts. A run of 1e3 particles
+  # lasts a fifth of a second, so a single burst of load from other tenants spoils it whole:
+  # small counts repeat ten times as often (a few seconds in all, like one run of 1e4).
+  reps=$repeat
+  [ "$count" -lt 5000 ] && reps=$((repeat * 10))
+  for r in $(seq "$reps"); do
     for t in $threads; do
       dir="$out/n${count}_t${t}_r$r"
       "$talus" run "$root/bench/settle/scene.toml" --out "$dir" --quiet --threads "$t" \
@@ -44,7 +48,7 @@ for n in $counts; do
   base=""
   for t in $threads; do
     best=""
-    for r in $(seq "$repeat"); do
+    for r in $(seq "$reps"); do
       dir="$out/n${count}_t${t}_r$r"
       w=$(sed -nE 's/.*"wall_seconds": ([0-9.eE+-]+).*/\1/p' "$dir/summary.json")
       if [ -z "$best" ] || awk -v a="$w" -v b="$bw" 'BEGIN { exit !(a < b) }'; then best=$dir; bw=$w; fi

@@ -78,19 +78,16 @@ fn mul_axis(q: Quat, axis: usize, sh: Real, ch: Real) -> Quat {
 /// 2e-22 relative.
 #[inline]
 pub fn sin_cos_small(x: Real) -> (Real, Real) {
+    // Taylor coefficients of (sin x − x)/x³ and (cos x − 1)/x² in powers of x²
+    const S: [Real; 4] = [-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362_880.0];
+    const C: [Real; 5] = [-0.5, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40_320.0, -1.0 / 3_628_800.0];
+    let x2 = x * x;
     if x.abs() < 0.0009765625 {
-        let x2 = x * x;
-        return (
-            x + x * x2 * (-1.0 / 6.0 + x2 * (1.0 / 120.0)),
-            1.0 + x2 * (-0.5 + x2 * (1.0 / 24.0)),
-        );
+        return (x + x * x2 * (S[0] + x2 * S[1]), 1.0 + x2 * (C[0] + x2 * C[1]));
     }
     if x.abs() >= 0.0625 {
         return x.sin_cos();
     }
-    const S: [Real; 4] = [-1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0, 1.0 / 362_880.0];
-    const C: [Real; 5] = [-0.5, 1.0 / 24.0, -1.0 / 720.0, 1.0 / 40_320.0, -1.0 / 3_628_800.0];
-    let x2 = x * x;
     let s = x + x * x2 * (S[0] + x2 * (S[1] + x2 * (S[2] + x2 * S[3])));
     let c = 1.0 + x2 * (C[0] + x2 * (C[1] + x2 * (C[2] + x2 * (C[3] + x2 * C[4]))));
     (s, c)

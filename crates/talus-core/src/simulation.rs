@@ -296,9 +296,10 @@ impl Simulation {
     /// the block's pairs (those whose i is in the block) in list order, adding each contact's
     /// force to its particles in the block and leaving it in the pair's slot when j lies in a
     /// later block; then the block's wall contacts, then gravity. Pass 2 (per block, in
-    /// parallel): each particle adds the slots of its cross-block pairs in list order. Every particle's sum is thus taken in one fixed order whatever the
-    /// number of threads — the same bits on 1 and N threads — and within a block it is the
-    /// order of the pair list, as LIGGGHTS adds a half list.
+    /// parallel): each particle adds the slots of its cross-block pairs in list order. Every
+    /// particle's sum is thus taken in one fixed order whatever the number of threads — the same
+    /// bits on 1 and N threads — and within a block it is the order of the pair list, as
+    /// LIGGGHTS adds a half list.
     fn compute_forces(&mut self, update: bool) {
         let mut force = std::mem::take(&mut self.particles.force);
         let mut torque = std::mem::take(&mut self.particles.torque);

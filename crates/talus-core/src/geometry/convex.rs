@@ -84,10 +84,8 @@ pub struct ConvexPolyhedron {
     nbr: Vec<u32>,
     lab: Vec<u32>,
     /// The face planes as the clipper's plane table starts: [weight 0 (the body is A), weight 1
-    /// (it is B)].
+    /// (it is B)]; see [`Self::planes`].
     planes_as: [Vec<FacePlane>; 2],
-    /// The face planes (`planes_as[0]`).
-    planes: Vec<FacePlane>,
 }
 
 impl ConvexPolyhedron {
@@ -96,6 +94,11 @@ impl ConvexPolyhedron {
     /// face plane).
     pub fn from_mesh(mesh: &TriMesh) -> Result<Self, String> {
         Self::from_mesh_with_tolerance(mesh, CONVEX_TOLERANCE)
+    }
+
+    /// The face planes (normals and offsets; the weights are those of the body as A).
+    fn planes(&self) -> &[FacePlane] {
+        &self.planes_as[0]
     }
 
     /// True when [`Self::from_mesh`] succeeds.
@@ -308,7 +311,6 @@ impl ConvexPolyhedron {
                 })
                 .collect::<Vec<_>>()
         });
-        let planes = planes_as[0].clone();
         Ok(ConvexPolyhedron {
             vertices,
             faces,
@@ -319,7 +321,6 @@ impl ConvexPolyhedron {
             nbr,
             lab,
             planes_as,
-            planes,
         })
     }
 }
@@ -543,13 +544,14 @@ impl<'a> Src<'a> {
     }
 }
 
-/// The plane of a face of the working polyhedron, in A's frame, and its weight in S.
+/// The plane of a face of the working polyhedron, in its frame (A's, or B's when B is clipped),
+/// and its weight in S.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct FacePlane {
     normal: Vec3,
     offset: Real,
-    /// Weight of the face's area in S: 0 for a face of A, 1 for a face of B (or the virtual
-    /// plane), 1/2 for a face of A coplanar with one of B with the same orientation (on both
+    /// Weight of the face's area in S: 0 for a face of A, 1 for a face of B (or a wall's plane),
+    /// 1/2 for a face coplanar with one of the other body with the same orientation (on both
     /// surfaces).
     weight: Real,
 }
@@ -799,7 +801,7 @@ impl Clipper {
             offset: o,
             weight: 1.0 - wy,
         });
-        let cap = y.planes.len() as u32;
+        let cap = y.planes().len() as u32;
         let _walked = cut(
             Src::of_body(y),
             &self.d,
@@ -869,7 +871,7 @@ impl Clipper {
     /// whether the sphere lies wholly outside that plane (a separating plane).
     fn facing(x: &ConvexPolyhedron, c: Vec3, r: Real) -> (usize, bool) {
         let (mut best_s, mut best) = (Real::NEG_INFINITY, 0usize);
-        for (k, f) in x.planes.iter().enumerate() {
+        for (k, f) in x.planes().iter().enumerate() {
             let s = f.normal.dot(c) - f.offset;
             // branch-free: where the maximum lies is unpredictable
             let better = s > best_s;
@@ -899,11 +901,11 @@ impl Clipper {
         let ti = -(qi * t);
         // The depth of B below A's face k, and of A below B's face k.
         let below_a = |k: usize| {
-            let p = a.planes[k];
+            let p = a.planes()[k];
             Self::lowest(&b.vertices, qi * p.normal, p.normal.dot(t) - p.offset)
         };
         let below_b = |k: usize| {
-            let p = b.planes[k];
+            let p = b.planes()[k];
             Self::lowest(&a.vertices, q * p.normal, p.normal.dot(ti) - p.offset)
         };
         const OF_B: u32 = 1 << 31;
@@ -912,7 +914,7 @@ impl Clipper {
         let mut remembered = None;
         if *witness != NO_WITNESS {
             let (k, of_b) = ((*witness & !OF_B) as usize, *witness & OF_B != 0);
-            if k < if of_b { b.planes.len() } else { a.planes.len() } {
+            if k < if of_b { b.planes().len() } else { a.planes().len() } {
                 if (if of_b { below_b(k) } else { below_a(k) }) >= -eps {
                     return false;
                 }
@@ -984,7 +986,7 @@ impl Clipper {
         let (x, y, wy) = if a_ref { (a, b, 1.0) } else { (b, a, 0.0) };
         let ((qx, tx), (qy, ty)) = if a_ref { ((qi, ti), (q, t)) } else { ((q, t), (qi, ti)) };
         self.in_b = a_ref;
-        let f = x.planes[fx];
+        let f = x.planes()[fx];
         let n = qx * f.normal;
         if let Clip::Empty = self.load_cut(y, n, f.offset + n.dot(tx), wy, eps) {
             return false;
@@ -995,12 +997,12 @@ impl Clipper {
         // with every cut. A plane the sphere lies wholly outside of leaves nothing.
         let (mut cc, mut cr) = self.bounding_sphere();
         let mut cc_x = qy * cc + ty;
-        if self.order.len() < x.planes.len() {
-            self.order.resize(x.planes.len(), (0.0, 0));
+        if self.order.len() < x.planes().len() {
+            self.order.resize(x.planes().len(), (0.0, 0));
         }
         let (mut m, mut outside) = (0usize, false);
         let (mut deepest, mut depth) = (0usize, Real::NEG_INFINITY);
-        for (k, p) in x.planes.iter().enumerate() {
+        for (k, p) in x.planes().iter().enumerate() {
             let s = p.normal.dot(cc_x) - p.offset;
             outside |= s - cr > eps;
             let reaches = (s + cr >= -eps) & (k != fx);
@@ -1017,7 +1019,7 @@ impl Clipper {
         let rot = DMat3::from_quat(qx);
         for i in 0..m {
             let k = self.order[i].1 as usize;
-            let p = x.planes[k];
+            let p = x.planes()[k];
             if i > 0 {
                 // the sphere may have shrunk
                 let s = p.normal.dot(cc_x) - p.offset;

@@ -6,8 +6,8 @@ use crate::contact::volumetric::VolumeContact;
 use crate::{Quat, Vec3};
 
 /// Overlap of body i (polyhedron `a`, centre of mass `xi`, orientation `qi`) with body j.
-/// `witness`: the pair's separating face from the last call (see
-/// [`overlap_convex_with`]; `NO_WITNESS` to start), updated.
+/// `witness`: the face the pair remembered from the last call (see [`overlap_convex_with`];
+/// `NO_WITNESS` to start), updated.
 #[inline]
 pub fn contact(
     a: &ConvexPolyhedron,

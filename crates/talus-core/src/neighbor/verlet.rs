@@ -31,9 +31,9 @@ pub struct PairList {
     pub shear: Vec<Vec3>,
     /// Rolling history of each pair (`History::roll`).
     pub roll: Vec<Vec3>,
-    /// Mesh pairs: the face that separated the two bodies at the last force evaluation
-    /// (`geometry::convex::overlap_convex_with`), a cache that only saves time; reset by every
-    /// rebuild.
+    /// Mesh pairs: the face that separated the two bodies, or served as the reference face, at
+    /// the last force evaluation (`geometry::convex::overlap_convex_with`): a cache that saves
+    /// the face scans; reset by every rebuild.
     pub witness: Vec<u32>,
     /// Touched (in contact) at some force evaluation since the last rebuild.
     pub touched: Vec<bool>,

@@ -25,7 +25,6 @@ use crate::particles::Particles;
 use crate::shape::Shape;
 use crate::wall::Wall;
 use crate::{Real, Vec3};
-use rayon::prelude::*;
 use std::time::{Duration, Instant};
 
 /// Run-wide settings.
@@ -291,15 +290,16 @@ impl Simulation {
 
     /// Step 3 of §4.2: contact forces summed per particle, then gravity.
     ///
-    /// Particles are taken in fixed blocks (`PairList::block`: 8192 particles, 64 when there are
-    /// mesh bodies; storage order, i.e. cell order). Pass 1 (one task per block, in parallel):
-    /// the block's pairs (those whose i is in the block) in list order, adding each contact's
-    /// force to its particles in the block and leaving it in the pair's slot when j lies in a
-    /// later block; then the block's wall contacts, then gravity. Pass 2 (per block, in
-    /// parallel): each particle adds the slots of its cross-block pairs in list order. Every
-    /// particle's sum is thus taken in one fixed order whatever the number of threads — the same
-    /// bits on 1 and N threads — and within a block it is the order of the pair list, as
-    /// LIGGGHTS adds a half list.
+    /// Particles are taken in blocks (`PairList::block`: equal blocks of at most 8192
+    /// particles, an even number of them; 64 when there are mesh bodies; storage order, i.e.
+    /// cell order), one task per block: the block's pairs (those whose i is in the block) in
+    /// list order, adding each contact's force to its particles in the block and leaving it in
+    /// the pair's slot when j lies in a later block; then the block's wall contacts, then
+    /// gravity. Then, as soon as every block reaching into it is done (in the task that joins
+    /// them), each particle of the block adds the slots of its cross-block pairs in list order.
+    /// Every particle's sum is thus taken in one fixed order whatever the number of threads —
+    /// the same bits on 1 and N threads — and within a block it is the order of the pair list,
+    /// as LIGGGHTS adds a half list.
     fn compute_forces(&mut self, update: bool) {
         let mut force = std::mem::take(&mut self.particles.force);
         let mut torque = std::mem::take(&mut self.particles.torque);
@@ -329,8 +329,11 @@ impl Simulation {
             block: pl.block(),
             walls: &wl.entries,
             wall_start: &wl.start,
+            cross_start: &pl.cross_start,
+            cross: &pl.cross,
+            reach_from: &pl.reach_from,
         };
-        let data = BlockData {
+        let mut data = BlockData {
             force: &mut force,
             torque: &mut torque,
             shear: &mut pl.shear,
@@ -349,41 +352,8 @@ impl Simulation {
         let (pacc, wacc) = if nb == 0 {
             (Acc::default(), Acc::default())
         } else {
-            ctx.blocks(0, nb, data, &lists, parallel)
+            ctx.blocks(0, nb, &mut data, &lists, parallel)
         };
-        // pass 2: cross-block contributions
-        if !pl.cross.is_empty() {
-            let (slot, active) = (&self.pair_buf, &pl.active);
-            let (cross, cross_start) = (&pl.cross, &pl.cross_start);
-            let add = |(b, (f, t)): (usize, (&mut [Vec3], &mut [Vec3]))| {
-                if cross_start[b * block] == cross_start[b * block + f.len()] {
-                    return; // nothing reaches into this block (always so for the first)
-                }
-                for a in 0..f.len() {
-                    let q = b * block + a;
-                    for &k in &cross[cross_start[q] as usize..cross_start[q + 1] as usize] {
-                        let k = k as usize;
-                        if active[k] {
-                            f[a] -= slot[k].force;
-                            t[a] += slot[k].torque_j;
-                        }
-                    }
-                }
-            };
-            if parallel && !par::serial(n, par::STREAM_MIN) {
-                force
-                    .par_chunks_mut(block)
-                    .zip(torque.par_chunks_mut(block))
-                    .enumerate()
-                    .for_each(add);
-            } else {
-                force
-                    .chunks_mut(block)
-                    .zip(torque.chunks_mut(block))
-                    .enumerate()
-                    .for_each(add);
-            }
-        }
         self.particles.force = force;
         self.particles.torque = torque;
         self.stats = StepStats {
@@ -487,6 +457,9 @@ struct Lists<'a> {
     block: usize,
     walls: &'a [[u32; 2]],
     wall_start: &'a [u32],
+    cross_start: &'a [u32],
+    cross: &'a [u32],
+    reach_from: &'a [u32],
 }
 
 /// What the force stage writes, for a run of whole blocks (each slice starts at the run's
@@ -506,8 +479,26 @@ struct BlockData<'a> {
 }
 
 impl<'a> BlockData<'a> {
-    /// Splits after `np` particles, `nk` pairs and `nw` wall entries.
-    fn split(self, np: usize, nk: usize, nw: usize) -> (BlockData<'a>, BlockData<'a>) {
+    /// The same slices, borrowed again.
+    fn reborrow(&mut self) -> BlockData<'_> {
+        BlockData {
+            force: self.force,
+            torque: self.torque,
+            shear: self.shear,
+            roll: self.roll,
+            witness: self.witness,
+            touched: self.touched,
+            active: self.active,
+            cand: self.cand,
+            slot: self.slot,
+            wall_hist: self.wall_hist,
+            wall_active: self.wall_active,
+        }
+    }
+
+    /// Splits after `np` particles, `nk` pairs and `nw` wall entries (the halves borrow `self`,
+    /// which is whole again when they are gone).
+    fn split(&mut self, np: usize, nk: usize, nw: usize) -> (BlockData<'_>, BlockData<'_>) {
         let (f0, f1) = self.force.split_at_mut(np);
         let (t0, t1) = self.torque.split_at_mut(np);
         let (h0, h1) = self.shear.split_at_mut(nk);
@@ -579,26 +570,59 @@ struct PairChunk<'a> {
 }
 
 impl ForceCtx<'_> {
-    /// Pass 1 of the force stage for blocks `b0..b1` (`d` starts at block b0), halving the run
-    /// with `rayon::join` when `parallel`. Returns (pair counts, wall counts).
-    fn blocks(&self, b0: usize, b1: usize, d: BlockData, l: &Lists, parallel: bool) -> (Acc, Acc) {
+    /// The force stage for blocks `b0..b1` (`d` starts at block b0), halving the run with
+    /// `rayon::join` when `parallel`: each block's own pairs, walls and gravity
+    /// ([`block`](Self::block)), then its cross-block sums ([`cross_sums`](Self::cross_sums))
+    /// as soon as every block reaching into it is done — in the call that covers both
+    /// (`PairList::reach_from`), right after its halves are joined. Returns (pair counts, wall
+    /// counts).
+    fn blocks(&self, b0: usize, b1: usize, d: &mut BlockData, l: &Lists, parallel: bool) -> (Acc, Acc) {
         if b1 - b0 == 1 {
-            return self.block(b0, d, l);
+            // a block that an earlier one reaches into is finished by a caller
+            return self.block(b0, d.reborrow(), l);
         }
         let mid = (b0 + b1) / 2;
         let np = (mid - b0) * l.block;
         let nk = (l.block_start[mid] - l.block_start[b0]) as usize;
         let nw = (l.wall_start[mid * l.block] - l.wall_start[b0 * l.block]) as usize;
-        let (lo, hi) = d.split(np, nk, nw);
-        let (a, b) = if parallel {
-            rayon::join(
-                || self.blocks(b0, mid, lo, l, true),
-                || self.blocks(mid, b1, hi, l, true),
-            )
-        } else {
-            (self.blocks(b0, mid, lo, l, false), self.blocks(mid, b1, hi, l, false))
+        let (a, b) = {
+            let (mut lo, mut hi) = d.split(np, nk, nw);
+            if parallel {
+                rayon::join(
+                    || self.blocks(b0, mid, &mut lo, l, true),
+                    || self.blocks(mid, b1, &mut hi, l, true),
+                )
+            } else {
+                (
+                    self.blocks(b0, mid, &mut lo, l, false),
+                    self.blocks(mid, b1, &mut hi, l, false),
+                )
+            }
         };
+        for b in mid..b1 {
+            let from = l.reach_from[b] as usize;
+            if from < mid && from >= b0 {
+                self.cross_sums(b, b0, d, l);
+            }
+        }
         (Acc::join(a.0, b.0), Acc::join(a.1, b.1))
+    }
+
+    /// Block b's cross-block sums: each particle subtracts the forces (and adds the torques on
+    /// j) that pairs from earlier blocks left in their slots, in list order. `d` starts at block
+    /// b0 and covers every block from `reach_from[b]` to b.
+    fn cross_sums(&self, b: usize, b0: usize, d: &mut BlockData, l: &Lists) {
+        let n = self.p.len();
+        let (p0, k0) = (b0 * l.block, l.block_start[b0] as usize);
+        for q in b * l.block..((b + 1) * l.block).min(n) {
+            for &k in &l.cross[l.cross_start[q] as usize..l.cross_start[q + 1] as usize] {
+                let k = k as usize - k0;
+                if d.active[k] {
+                    d.force[q - p0] -= d.slot[k].force;
+                    d.torque[q - p0] += d.slot[k].torque_j;
+                }
+            }
+        }
     }
 
     /// Pass 1 for one block: its pairs, its wall contacts, gravity.

@@ -1,6 +1,6 @@
 //! One thread and several give the same bits. The scenes are large enough that every loop of
-//! the step takes its parallel form on a multi-thread pool (3 force blocks, more particles than
-//! `par::STREAM_MIN` for the integration and cross-block loops), so this compares the serial
+//! the step takes its parallel form on a multi-thread pool (4 force blocks, more particles than
+//! `par::STREAM_MIN` for the integration loops), so this compares the serial
 //! and the parallel execution of every stage, with the batched sphere kernel (no rolling
 //! resistance) and with the scalar one (EPSD2).
 
@@ -140,4 +140,27 @@ fn one_and_two_threads_agree_bit_for_bit() {
             "rolling {rolling}: {diff} particles differ between 1 and 2 threads"
         );
     }
+}
+
+/// Every pair force reaches both of its particles, also across force blocks (the scene has 4
+/// blocks, so cross-block sums are taken at every level of the task tree): without walls the
+/// contact forces cancel, and the particles' forces add up to their weight.
+#[test]
+fn every_cross_block_force_reaches_its_particle() {
+    let mut sim = scene(0.0);
+    sim.walls.clear();
+    sim.setup();
+    let p = &sim.particles;
+    let g = sim.config.gravity;
+    let (mut sum, mut scale, mut weight) = (Vec3::ZERO, 0.0, Vec3::ZERO);
+    for i in 0..p.len() {
+        sum += p.force[i];
+        scale += p.force[i].length();
+        weight += p.mass[i] * g;
+    }
+    assert!(sim.stats().contacts > 10_000);
+    assert!(
+        (sum - weight).length() < 1e-12 * scale,
+        "{sum:?} against {weight:?} (scale {scale})"
+    );
 }

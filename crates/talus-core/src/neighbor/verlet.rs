@@ -40,21 +40,25 @@ pub struct PairList {
     /// In contact at the latest force evaluation (its force slot is valid).
     pub active: Vec<bool>,
     /// `block_start[b]..block_start[b+1]`: the pairs whose i lies in particle block b
-    /// (particles `b·BLOCK .. (b+1)·BLOCK`).
+    /// (particles `b·block() .. (b+1)·block()`).
     pub block_start: Vec<u32>,
     /// `cross_start[q]..cross_start[q+1]` indexes `cross` for particle q.
     pub cross_start: Vec<u32>,
     /// The pairs whose j is q and whose i lies in an earlier block, ascending.
     pub cross: Vec<u32>,
+    /// Per block b: the earliest block holding the i of a pair whose j lies in b (b itself when
+    /// no pair reaches into b from an earlier block). Block b's forces are complete, and its
+    /// cross-block sums can be taken, once every block from `reach_from[b]` to b has done
+    /// its own pairs.
+    pub reach_from: Vec<u32>,
     /// Particles per force block ([`block_size`]; 0 before the first build).
     block: usize,
 }
 
-/// Particles per block of the force stage: each block's forces are summed by one task, and
-/// pairs reaching into a later block hand their force over in a second pass (see
-/// `Simulation::compute_forces`). Fixed, so results do not depend on the thread count. Large
-/// enough that few pairs cross blocks (8192 against 2048: 6 % faster on one thread and 11 % on
-/// two at 1e5 spheres), small enough for 13 tasks at 1e5.
+/// Most particles per block of the force stage: each block's forces are summed by one task,
+/// and pairs reaching into a later block hand their force over in a second pass (see
+/// `Simulation::compute_forces`). Large enough that few pairs cross blocks (8192 against 2048:
+/// 6 % faster on one thread and 11 % on two at 1e5 spheres).
 pub const BLOCK: usize = 8192;
 
 /// Particles per block when the scene has mesh bodies: a mesh contact costs about a hundred
@@ -62,15 +66,27 @@ pub const BLOCK: usize = 8192;
 /// icosahedra: 16 blocks).
 pub const MESH_BLOCK: usize = 64;
 
-/// The force-block size for these particles: [`MESH_BLOCK`] when any is a mesh body, else
-/// [`BLOCK`]. It depends on the scene only, never on the thread count, so the summation order
-/// (and the bits) do not either.
+/// The force-block size for these particles. Mesh scenes: [`MESH_BLOCK`]. Sphere scenes: one
+/// block up to [`BLOCK`] particles; above, an even number of blocks of equal size, at most
+/// `BLOCK` each — so two threads get equal halves (1e5: 14 blocks of 7143, where 12 blocks of
+/// 8192 and one of 1696 left a thread idle for about half a block at the end of each step; 1e4:
+/// two of 5120, where 8192 + 2048 kept one thread busy four times as long as the other). It
+/// depends on the particles only, never on the thread count, so the summation order (and the
+/// bits) do not either.
 pub fn block_size(p: &Particles) -> usize {
     if p.rigid.iter().any(|&r| r) {
-        MESH_BLOCK
-    } else {
-        BLOCK
+        return MESH_BLOCK;
     }
+    sphere_block(p.len())
+}
+
+/// Block size of a sphere scene of `n` particles ([`block_size`]).
+pub fn sphere_block(n: usize) -> usize {
+    let nb = n.div_ceil(BLOCK);
+    if nb <= 1 {
+        return BLOCK;
+    }
+    n.div_ceil(nb.next_multiple_of(2))
 }
 
 /// Sphere–wall candidates: every particle within `r + skin` of a wall at the last rebuild.
@@ -209,8 +225,12 @@ impl PairList {
         self.cross_start.clear();
         self.cross_start.resize(n + 1, 0);
         let crosses = |&[i, j]: &[u32; 2]| i as usize / block != j as usize / block;
+        self.reach_from.clear();
+        self.reach_from.extend(0..nb as u32);
         for pair in self.pairs.iter().filter(|p| crosses(p)) {
             self.cross_start[pair[1] as usize + 1] += 1;
+            let (bi, bj) = (pair[0] as usize / block, pair[1] as usize / block);
+            self.reach_from[bj] = self.reach_from[bj].min(bi as u32);
         }
         for q in 0..n {
             self.cross_start[q + 1] += self.cross_start[q];
@@ -257,6 +277,27 @@ impl WallList {
                 }
             }
             self.start.push(self.entries.len() as u32);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sphere_blocks_are_even_in_number_equal_and_at_most_the_limit() {
+        assert_eq!(sphere_block(0), BLOCK);
+        assert_eq!(sphere_block(1000), BLOCK);
+        assert_eq!(sphere_block(BLOCK), BLOCK);
+        assert_eq!(sphere_block(10_240), 5120);
+        assert_eq!(sphere_block(100_000), 7143);
+        for n in (BLOCK + 1..40 * BLOCK).step_by(977) {
+            let b = sphere_block(n);
+            let nb = n.div_ceil(b);
+            assert!(b <= BLOCK && nb % 2 == 0, "{n}: {b} x {nb}");
+            // equal sizes: the last block is short by less than one particle per block
+            assert!(nb * b - n < nb, "{n}: {b} x {nb}");
         }
     }
 }

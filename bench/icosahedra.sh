@@ -31,6 +31,8 @@ get() { sed -nE "s/.*\"$1\": ([0-9.eE+-]+).*/\1/p" "$j" | head -1; }
 w=$(get wall_seconds); st=$(get steps); ps=$(get particle_steps); ce=$(get contact_evaluations); cc=$(get candidate_checks)
 echo "icosahedra: $((n * n * n)) bodies, $(get steps) steps, $threads thread(s), $(date -u +%F)"
 awk -v w="$w" -v st="$st" -v ps="$ps" -v ce="$ce" -v cc="$cc" -v i="$(get integrate)" -v nb="$(get neighbor)" -v f="$(get forces)" 'BEGIN {
-  printf "wall %.2f s  %.3e particle-steps/s  %.3e contact evaluations/s  %.2f us per contact (whole step)\n", w, ps / w, ce / w, w / ce * 1e6
-  printf "contacts per step %.0f, candidate pairs and wall entries per step %.0f\n", ce / st, cc / st
+  # (builds before the contact counters, such as the first working version, report none)
+  if (ce > 0) printf "wall %.2f s  %.3e particle-steps/s  %.3e contact evaluations/s  %.2f us per contact (whole step)\n", w, ps / w, ce / w, w / ce * 1e6
+  else printf "wall %.2f s  %.3e particle-steps/s  (this build does not count contacts)\n", w, ps / w
+  if (ce > 0) printf "contacts per step %.0f, candidate pairs and wall entries per step %.0f\n", ce / st, cc / st
   printf "stages: integrate %.2f s, neighbour %.2f s, forces %.2f s\n", i, nb, f }'

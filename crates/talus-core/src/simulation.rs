@@ -118,7 +118,6 @@ pub struct Simulation {
     x_hold: Vec<Vec3>,
     saved: SavedHistory,
     pair_buf: Vec<PairForce>,
-    cand: Vec<u32>,
     lanes: bool,
     last_sort: u64,
     kick: integrate::Kick,
@@ -164,7 +163,6 @@ impl Simulation {
             x_hold: Vec::new(),
             saved: SavedHistory::default(),
             pair_buf: Vec::new(),
-            cand: Vec::new(),
             lanes: false,
             last_sort: 0,
             kick: integrate::Kick::default(),
@@ -321,7 +319,6 @@ impl Simulation {
         let wl = &mut self.wall_list;
         let n = force.len();
         self.pair_buf.resize(pl.pairs.len(), PairForce::default());
-        self.cand.resize(pl.pairs.len(), 0);
         let lists = Lists {
             pairs: &pl.pairs,
             cut_sq: &pl.cut_sq,
@@ -341,7 +338,6 @@ impl Simulation {
             witness: &mut pl.witness,
             touched: &mut pl.touched,
             active: &mut pl.active,
-            cand: &mut self.cand,
             slot: &mut self.pair_buf,
             wall_hist: &mut wl.hist,
             wall_active: &mut wl.active,
@@ -472,7 +468,6 @@ struct BlockData<'a> {
     witness: &'a mut [u32],
     touched: &'a mut [bool],
     active: &'a mut [bool],
-    cand: &'a mut [u32],
     slot: &'a mut [PairForce],
     wall_hist: &'a mut [History],
     wall_active: &'a mut [bool],
@@ -489,7 +484,6 @@ impl<'a> BlockData<'a> {
             witness: self.witness,
             touched: self.touched,
             active: self.active,
-            cand: self.cand,
             slot: self.slot,
             wall_hist: self.wall_hist,
             wall_active: self.wall_active,
@@ -506,7 +500,6 @@ impl<'a> BlockData<'a> {
         let (x0, x1) = self.witness.split_at_mut(nk);
         let (u0, u1) = self.touched.split_at_mut(nk);
         let (a0, a1) = self.active.split_at_mut(nk);
-        let (c0, c1) = self.cand.split_at_mut(nk);
         let (s0, s1) = self.slot.split_at_mut(nk);
         let (wh0, wh1) = self.wall_hist.split_at_mut(nw);
         let (wa0, wa1) = self.wall_active.split_at_mut(nw);
@@ -519,7 +512,6 @@ impl<'a> BlockData<'a> {
                 witness: x0,
                 touched: u0,
                 active: a0,
-                cand: c0,
                 slot: s0,
                 wall_hist: wh0,
                 wall_active: wa0,
@@ -532,7 +524,6 @@ impl<'a> BlockData<'a> {
                 witness: x1,
                 touched: u1,
                 active: a1,
-                cand: c1,
                 slot: s1,
                 wall_hist: wh1,
                 wall_active: wa1,
@@ -566,7 +557,6 @@ struct PairChunk<'a> {
     witness: &'a mut [u32],
     touched: &'a mut [bool],
     active: &'a mut [bool],
-    cand: &'a mut [u32],
 }
 
 impl ForceCtx<'_> {
@@ -638,7 +628,6 @@ impl ForceCtx<'_> {
             witness,
             touched,
             active,
-            cand,
             slot,
             wall_hist,
             wall_active,
@@ -652,7 +641,6 @@ impl ForceCtx<'_> {
             witness: &mut witness[..k1 - k0],
             touched: &mut touched[..k1 - k0],
             active: &mut active[..k1 - k0],
-            cand: &mut cand[..k1 - k0],
         };
         let pacc = self.pairs(chunk, |k, [i, j], c| {
             force[i - base] += c.force;
@@ -687,30 +675,59 @@ impl ForceCtx<'_> {
     /// Every pair of the chunk: flags, histories, and `sink(local index, [i, j], force)` for each
     /// contact in ascending order. Returns the chunk's counts.
     #[inline(always)]
-    fn pairs(&self, ch: PairChunk, mut sink: impl FnMut(usize, [usize; 2], PairForce)) -> Acc {
+    fn pairs(&self, mut ch: PairChunk, mut sink: impl FnMut(usize, [usize; 2], PairForce)) -> Acc {
+        use crate::contact::hertz_mindlin_lanes::{Batch, LANES};
         let p = self.p;
-        // Which listed pairs overlap, without branches, so that the contact loop below has no
-        // unpredictable branch between one contact and the next.
-        let mut m = 0;
-        for (k, (&[i, j], &cut_sq)) in ch.pairs.iter().zip(ch.cut_sq).enumerate() {
-            let rsq = (p.pos[i as usize] - p.pos[j as usize]).length_squared();
-            ch.cand[m] = k as u32;
-            m += (rsq < cut_sq) as usize;
-        }
         ch.active.fill(false);
         let mut acc = Acc::default();
-        let cand = &ch.cand[..m];
-        if self.lanes {
-            use crate::contact::hertz_mindlin_lanes::{self as hl, Batch, LANES};
-            // every lane of every field is written for each group: one batch serves them all
-            let mut b = Batch::default();
-            // one material: the parameters are the same in every lane of every group
-            let single = self.table.len() == 1;
-            if single {
-                for l in 0..LANES {
-                    b.set_params(l, self.table.get(0, 0));
-                }
+        // every lane of every field is written for each group: one batch serves them all
+        let mut b = Batch::default();
+        // one material: the parameters are the same in every lane of every group
+        let single = self.table.len() == 1;
+        if self.lanes && single {
+            for l in 0..LANES {
+                b.set_params(l, self.table.get(0, 0));
             }
+        }
+        // Which listed pairs overlap, without branches, so that the contact loop has no
+        // unpredictable branch between one contact and the next; a sub-run of the pairs at a
+        // time into a scratch list that stays in the first-level cache (a list as long as the
+        // block's pairs streamed 8 bytes per listed pair through memory). Candidates that do not
+        // fill a batch of LANES wait for the next sub-run, so the batches are those of one list.
+        const RUN: usize = 1024;
+        let mut cand = [0u32; RUN + LANES];
+        let mut m = 0;
+        let npairs = ch.pairs.len();
+        for k0 in (0..npairs).step_by(RUN) {
+            let k1 = (k0 + RUN).min(npairs);
+            for (k, (&[i, j], &cut_sq)) in ch.pairs[k0..k1].iter().zip(&ch.cut_sq[k0..k1]).enumerate() {
+                let rsq = (p.pos[i as usize] - p.pos[j as usize]).length_squared();
+                cand[m] = (k0 + k) as u32;
+                m += (rsq < cut_sq) as usize;
+            }
+            let ready = if k1 == npairs || !self.lanes { m } else { m - m % LANES };
+            self.contacts(&mut ch, &cand[..ready], &mut b, single, &mut acc, &mut sink);
+            cand.copy_within(ready..m, 0);
+            m -= ready;
+        }
+        acc
+    }
+
+    /// The listed pairs `cand` (local indices, ascending) of the chunk that overlap: histories,
+    /// flags, and `sink` for each contact in order.
+    #[inline(always)]
+    fn contacts(
+        &self,
+        ch: &mut PairChunk,
+        cand: &[u32],
+        b: &mut crate::contact::hertz_mindlin_lanes::Batch,
+        single: bool,
+        acc: &mut Acc,
+        sink: &mut impl FnMut(usize, [usize; 2], PairForce),
+    ) {
+        let p = self.p;
+        if self.lanes {
+            use crate::contact::hertz_mindlin_lanes::{self as hl, LANES};
             for group in cand.chunks(LANES) {
                 for l in 0..LANES {
                     // unused lanes repeat the first contact (finite inputs; results dropped)
@@ -735,7 +752,7 @@ impl ForceCtx<'_> {
                     }
                     b.shear.set(l, ch.shear[k]);
                 }
-                let out = hl::pair_force(&self.opt, &mut b, self.dt, self.update);
+                let out = hl::pair_force(&self.opt, b, self.dt, self.update);
                 for (l, &k) in group.iter().enumerate() {
                     let k = k as usize;
                     let [i, j] = ch.pairs[k];
@@ -753,7 +770,7 @@ impl ForceCtx<'_> {
                     acc.add(delta, delta / p.radius[i].min(p.radius[j]), ch.base + k);
                 }
             }
-            return acc;
+            return;
         }
         for &k in cand {
             let k = k as usize;
@@ -773,7 +790,6 @@ impl ForceCtx<'_> {
                 acc.add(delta, delta / p.radius[i].min(p.radius[j]), ch.base + k);
             }
         }
-        acc
     }
 
     /// One listed pair: `Some((force, δ))` in contact, `None` out of touch (a mesh pair's

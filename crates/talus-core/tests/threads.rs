@@ -142,11 +142,12 @@ fn one_and_two_threads_agree_bit_for_bit() {
     }
 }
 
-/// Every pair force reaches both of its particles, also across force blocks (the scene has 4
-/// blocks, so cross-block sums are taken at every level of the task tree): without walls the
-/// contact forces cancel, and the particles' forces add up to their weight.
+/// Every overlapping pair is evaluated, and its force reaches both of its particles, also
+/// across force blocks (the scene has 4 blocks, so cross-block sums are taken at every level of
+/// the task tree): without walls the contact forces cancel, and the particles' forces add up to
+/// their weight.
 #[test]
-fn every_cross_block_force_reaches_its_particle() {
+fn every_contact_is_evaluated_and_reaches_both_particles() {
     let mut sim = scene(0.0);
     sim.walls.clear();
     sim.setup();
@@ -158,9 +159,13 @@ fn every_cross_block_force_reaches_its_particle() {
         scale += p.force[i].length();
         weight += p.mass[i] * g;
     }
-    assert!(sim.stats().contacts > 10_000);
     assert!(
         (sum - weight).length() < 1e-12 * scale,
         "{sum:?} against {weight:?} (scale {scale})"
     );
+    // and every overlapping pair was evaluated: the force stage's contact count against a
+    // separate search (the candidate scan works through the pair list in runs of 1024)
+    let touching = sim.initial_overlaps(0.0).len();
+    assert!(touching > 10_000, "only {touching} contacts");
+    assert_eq!(sim.stats().contacts, touching);
 }

@@ -700,10 +700,22 @@ impl ForceCtx<'_> {
         let npairs = ch.pairs.len();
         for k0 in (0..npairs).step_by(RUN) {
             let k1 = (k0 + RUN).min(npairs);
-            for (k, (&[i, j], &cut_sq)) in ch.pairs[k0..k1].iter().zip(&ch.cut_sq[k0..k1]).enumerate() {
-                let rsq = (p.pos[i as usize] - p.pos[j as usize]).length_squared();
-                cand[m] = (k0 + k) as u32;
-                m += (rsq < cut_sq) as usize;
+            if self.lanes {
+                // spheres: (r_i + r_j)² from the radii, as the list build computes its
+                // cut-off column (the same bits), which is then not streamed
+                for (k, &[i, j]) in ch.pairs[k0..k1].iter().enumerate() {
+                    let (i, j) = (i as usize, j as usize);
+                    let rsq = (p.pos[i] - p.pos[j]).length_squared();
+                    let rsum = p.radius[i] + p.radius[j];
+                    cand[m] = (k0 + k) as u32;
+                    m += (rsq < rsum * rsum) as usize;
+                }
+            } else {
+                for (k, (&[i, j], &cut_sq)) in ch.pairs[k0..k1].iter().zip(&ch.cut_sq[k0..k1]).enumerate() {
+                    let rsq = (p.pos[i as usize] - p.pos[j as usize]).length_squared();
+                    cand[m] = (k0 + k) as u32;
+                    m += (rsq < cut_sq) as usize;
+                }
             }
             let ready = if k1 == npairs || !self.lanes { m } else { m - m % LANES };
             self.contacts(&mut ch, &cand[..ready], &mut b, single, &mut acc, &mut sink);

@@ -615,7 +615,8 @@ impl ForceCtx<'_> {
         }
     }
 
-    /// Pass 1 for one block: its pairs, its wall contacts, gravity.
+    /// One block's own work: its pairs, its wall contacts, gravity (cross-block sums follow in
+    /// [`blocks`](Self::blocks)).
     fn block(&self, b: usize, d: BlockData, l: &Lists) -> (Acc, Acc) {
         let n = self.p.len();
         let (base, end) = (b * l.block, ((b + 1) * l.block).min(n));

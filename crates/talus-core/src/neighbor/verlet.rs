@@ -56,8 +56,8 @@ pub struct PairList {
 }
 
 /// Most particles per block of the force stage: each block's forces are summed by one task,
-/// and pairs reaching into a later block hand their force over in a second pass (see
-/// `Simulation::compute_forces`). Large enough that few pairs cross blocks (8192 against 2048:
+/// and pairs reaching into a later block hand their force over through their slot, added once
+/// the blocks reaching into theirs are done (see `Simulation::compute_forces`). Large enough that few pairs cross blocks (8192 against 2048:
 /// 6 % faster on one thread and 11 % on two at 1e5 spheres).
 pub const BLOCK: usize = 8192;
 

@@ -15,5 +15,11 @@ pub fn serial(len: usize, min_len: usize) -> bool {
     len <= min_len || rayon::current_num_threads() == 1
 }
 
-/// Items below which a streaming per-particle loop (a few ns per item) is not worth a wake-up.
-pub const STREAM_MIN: usize = 16 * 1024;
+/// Items up to which a streaming per-particle loop (a few ns per item) stays on the calling
+/// thread: one sphere force block (`neighbor::verlet::BLOCK`), so that the integration loops go
+/// parallel exactly when the force stage does. A parallel kick wakes the second thread, which is
+/// then still awake when the force stage starts; with a serial kick it slept through it and
+/// woke too late to take the second force block (1e4 spheres, a timeline of the force blocks:
+/// one thread did both blocks in most steps). At 1e4, alternating, best of 5: two threads
+/// 0.99–1.07× with 16 384 here, 1.39× with 8192 (same bits).
+pub const STREAM_MIN: usize = 8 * 1024;

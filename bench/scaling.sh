@@ -3,8 +3,9 @@
 # the settling bed of bench/settle/scene.toml at about 1e3, 1e4 and 1e5 spheres, 0.05 s
 # (5000 steps of 1e-5 s), on 1 and 2 threads. Prints particle-steps per second, nanoseconds per
 # particle-step, the 2-thread speed-up and the stage times; each case runs --repeat times (ten
-# times that below 5000 particles) and the fastest run counts (the machines are noisy). Results are deterministic: the script checks
-# that every run of a count ends in a byte-identical final.csv.
+# times that below 5000 particles) and the fastest run counts (the machines are noisy). Results
+# are deterministic: the script checks that every run of a count ends in a byte-identical
+# final.csv.
 # Usage: bench/scaling.sh [--counts "1000 10000 100000"] [--threads "1 2"] [--tend 0.05] [--repeat 3] [--out out/scaling]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)

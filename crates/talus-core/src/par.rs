@@ -22,4 +22,4 @@ pub fn serial(len: usize, min_len: usize) -> bool {
 /// woke too late to take the second force block (1e4 spheres, a timeline of the force blocks:
 /// one thread did both blocks in most steps). At 1e4, alternating, best of 5: two threads
 /// 0.99–1.07× with 16 384 here, 1.39× with 8192 (same bits).
-pub const STREAM_MIN: usize = 8 * 1024;
+pub const STREAM_MIN: usize = crate::neighbor::verlet::BLOCK;

@@ -23,7 +23,9 @@ pub const PAR_MIN: usize = 256;
 pub struct PairList {
     /// Storage indices (i, j), i < j; i's pairs are contiguous.
     pub pairs: Vec<[u32; 2]>,
-    /// Contact when |x_i − x_j|² < `cut_sq` = (r_i + r_j)² (streamed for every listed pair).
+    /// Contact when |x_i − x_j|² < `cut_sq` = (r_i + r_j)² (read for every listed mesh pair and
+    /// by the scalar sphere law; the batched sphere path computes the same expression from the
+    /// radii instead of streaming it).
     pub cut_sq: Vec<Real>,
     /// Tangential history of each pair (`History::shear`), oriented as stored (i is body i).
     /// Kept apart from the rolling history so that runs without rolling resistance stream half
@@ -57,8 +59,9 @@ pub struct PairList {
 
 /// Most particles per block of the force stage: each block's forces are summed by one task,
 /// and pairs reaching into a later block hand their force over through their slot, added once
-/// the blocks reaching into theirs are done (see `Simulation::compute_forces`). Large enough that few pairs cross blocks (8192 against 2048:
-/// 6 % faster on one thread and 11 % on two at 1e5 spheres).
+/// the blocks reaching into theirs are done (see `Simulation::compute_forces`). Large enough
+/// that few pairs cross blocks (8192 against 2048: 6 % faster on one thread and 11 % on two at
+/// 1e5 spheres).
 pub const BLOCK: usize = 8192;
 
 /// Particles per block when the scene has mesh bodies: a mesh contact costs about a hundred

@@ -12,6 +12,7 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod builder;
 pub mod contact;
 pub mod geometry;
 pub mod integrate;

@@ -7,7 +7,7 @@
 use crate::{Quat, Real, Vec3};
 
 /// Per-particle state, one column per quantity.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Particles {
     /// Stable global id (unique, from the input).
     pub id: Vec<u64>,
@@ -41,6 +41,11 @@ pub struct Particles {
     pub inertia: Vec<Vec3>,
     /// Angular momentum, world frame [kg m²/s] (rigid bodies; spheres integrate ω directly).
     pub angmom: Vec<Vec3>,
+    /// External force set through the API (e.g. a fluid's drag) [N], added to every force
+    /// evaluation until changed.
+    pub ext_force: Vec<Vec3>,
+    /// External torque set through the API [N m].
+    pub ext_torque: Vec<Vec3>,
 }
 
 /// One particle, for building a [`Particles`] store.
@@ -119,6 +124,8 @@ impl Particles {
         // L = R I Rᵀ ω
         let q = p.orient;
         self.angmom.push(q * (inertia * (q.inverse() * p.omega)));
+        self.ext_force.push(Vec3::ZERO);
+        self.ext_torque.push(Vec3::ZERO);
     }
 
     /// Reorders every column so that new index `k` holds old index `order[k]`; `order` may be
@@ -143,6 +150,8 @@ impl Particles {
         apply(&mut self.rigid, order);
         apply(&mut self.inertia, order);
         apply(&mut self.angmom, order);
+        apply(&mut self.ext_force, order);
+        apply(&mut self.ext_torque, order);
     }
 
     /// Storage index of the particle with this id (linear search; for occasional lookups).

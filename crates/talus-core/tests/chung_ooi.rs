@@ -169,7 +169,7 @@ struct Outcome {
 }
 
 fn momenta(sim: &Simulation) -> (Vec3, Vec3) {
-    let p = &sim.particles;
+    let p = &sim.particles();
     let mut lin = Vec3::ZERO;
     let mut ang = Vec3::ZERO;
     for i in 0..p.len() {
@@ -183,8 +183,8 @@ fn momenta(sim: &Simulation) -> (Vec3, Vec3) {
 /// The gap between the bodies: against the single wall if there is one, else between
 /// particles 0 and 1. The engine's contact is gap ≤ 0 (walls) or gap < 0 (pairs).
 fn gap(sim: &Simulation) -> f64 {
-    let p = &sim.particles;
-    match sim.walls.first() {
+    let p = &sim.particles();
+    match sim.walls().first() {
         Some(w) => w.signed_distance(p.pos[0]) - p.radius[0],
         None => (p.pos[0] - p.pos[1]).length() - p.radius[0] - p.radius[1],
     }
@@ -237,7 +237,7 @@ fn impact(
     // generous cap: every scenario here separates within a few thousand steps
     for _ in 0..200_000 {
         sim.step();
-        assert!(sim.instability.is_none(), "{:?}", sim.instability);
+        assert!(sim.instability().is_none(), "{:?}", sim.instability());
         let g = gap(&sim);
         let touching = sim.stats().contacts > 0;
         let t_prev = sim.time() - dt;
@@ -248,7 +248,7 @@ fn impact(
             }
             steps_in_contact += 1;
             max_overlap = max_overlap.max(sim.stats().max_overlap);
-            max_force = max_force.max(sim.particles.force[0].length());
+            max_force = max_force.max(sim.particles().force[0].length());
         } else if started {
             t_out = t_prev + dt * prev / (prev - g);
             break;
@@ -258,15 +258,15 @@ fn impact(
     assert!(t_out.is_finite(), "the bodies did not separate");
     let (l1, a1) = momenta(&sim);
     Outcome {
-        vel: sim.particles.vel.clone(),
-        omega: sim.particles.omega.clone(),
+        vel: sim.particles().vel.clone(),
+        omega: sim.particles().omega.clone(),
         t_contact: t_out - t_in,
         t_contact_steps: steps_in_contact as f64 * dt,
         max_overlap,
         max_force,
         momentum: [l0, l1],
         angular_momentum: [a0, a1],
-        rebuilds: sim.rebuilds,
+        rebuilds: sim.counters().rebuilds,
     }
 }
 

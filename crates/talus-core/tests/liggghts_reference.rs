@@ -90,7 +90,7 @@ fn compare(
     ours: impl Fn(&Simulation) -> Vec<f64>,
 ) -> (Vec<String>, Vec<f64>, Vec<f64>) {
     let (header, rows) = read_table(rel);
-    let dt = s.config.dt;
+    let dt = s.config().dt;
     let ncol = header.len() - 1;
     let mut maxdiff = vec![0.0f64; ncol];
     let mut peak = vec![0.0f64; ncol];
@@ -156,7 +156,7 @@ fn pair_head_on_impacts() {
         };
         let mut s = sim(1e-6, Vec3::ZERO, mats, coeff, &parts, vec![], ContactOptions::default());
         let (cols, rel, last) = compare(tag, &mut s, &format!("pair/pair_{tag}.txt"), |s| {
-            let p = &s.particles;
+            let p = &s.particles();
             vec![p.pos[0].y, p.pos[1].y, p.vel[0].y, p.vel[1].y, p.force[0].y]
         });
         // validation.md: final velocities 1e-9 relative, force trace 1e-6 of the peak
@@ -187,7 +187,7 @@ fn sphere_rolling_and_sliding_on_a_tilted_plane() {
         let wall = Wall::plane(Vec3::ZERO, Vec3::Y, 1);
         let mut s = sim(1e-6, g, mats, coeff, &parts, vec![wall], ContactOptions::default());
         let (cols, rel, _) = compare(&tag, &mut s, &format!("incline/{tag}.txt"), |s| {
-            let p = &s.particles;
+            let p = &s.particles();
             vec![p.pos[0].x, p.pos[0].y, p.vel[0].x, p.omega[0].z]
         });
         // validation.md: 1e-6 relative in vx(t)
@@ -201,7 +201,7 @@ fn sphere_rolling_and_sliding_on_a_tilted_plane() {
         } else {
             9.81 * (th.sin() - mu * th.cos())
         };
-        let vx = s.particles.vel[0].x;
+        let vx = s.particles().vel[0].x;
         assert!(
             (vx / (a * t) - 1.0).abs() < 2e-3,
             "{tag}: vx {vx} vs analytic {}",
@@ -246,7 +246,7 @@ fn oblique_wall(tag: &str, ang: f64, w0: f64, limit_force: bool) -> (Vec<String>
         opt,
     );
     compare(tag, &mut s, &format!("oblique/{tag}.txt"), |s| {
-        let p = &s.particles;
+        let p = &s.particles();
         vec![
             p.pos[0].x,
             p.pos[0].y,
@@ -297,7 +297,7 @@ fn epsd2_rolling_on_an_incline() {
             Default::default(),
         );
         let (cols, rel, _) = compare(tag, &mut s, &format!("oblique/{tag}.txt"), |s| {
-            let p = &s.particles;
+            let p = &s.particles();
             vec![
                 p.pos[0].x,
                 p.pos[0].y,
@@ -357,7 +357,7 @@ fn limit_force_option_matches_its_reference_value() {
     for _ in 0..3000 {
         s.step();
     }
-    let vy = s.particles.vel[0].y;
+    let vy = s.particles().vel[0].y;
     assert!((vy / 0.621845573375879 - 1.0).abs() < 1e-9, "vy {vy}");
 }
 
@@ -395,7 +395,7 @@ fn pair_oblique_spinning_impacts() {
             while s.step < step {
                 s.step();
             }
-            let p = &s.particles;
+            let p = &s.particles();
             let mine = [p.vel[0], p.omega[0], p.vel[1], p.omega[1], p.force[0], p.torque[1]];
             for k in 0..18 {
                 let m = mine[k / 3][k % 3];
@@ -434,7 +434,7 @@ fn stale_pair_history_survives_separation_until_the_next_rebuild() {
         let g = Vec3::new(0.0, -9.81, 0.0);
         let mut s = sim(1e-6, g, mats, coeff, &parts, vec![], ContactOptions::default());
         let (cols, rel, _) = compare(tag, &mut s, &format!("stale/stale_{tag}.txt"), |s| {
-            let p = &s.particles;
+            let p = &s.particles();
             vec![
                 p.pos[0].x,
                 p.pos[0].y,
@@ -447,7 +447,7 @@ fn stale_pair_history_survives_separation_until_the_next_rebuild() {
         });
         assert_all_below(tag, &cols, &rel, ROUNDOFF);
         assert_eq!(
-            s.rebuilds,
+            s.counters().rebuilds,
             builds + 1,
             "{tag}: LIGGGHTS rebuilds the list {builds} time(s) after setup"
         );

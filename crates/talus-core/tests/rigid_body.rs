@@ -84,18 +84,18 @@ fn intermediate_axis_flips_with_the_analytic_period() {
         let steps = (4.2 * period / dt) as usize;
         // times at which the intermediate component of ω (body frame) changes sign
         let mut crossings = Vec::new();
-        let body_w2 = |s: &Simulation| (s.particles.orient[0].inverse() * s.particles.omega[0]).y;
+        let body_w2 = |s: &Simulation| (s.particles().orient[0].inverse() * s.particles().omega[0]).y;
         let mut prev = body_w2(&s);
         let energy = |s: &Simulation| {
-            let pi = s.particles.orient[0].inverse() * s.particles.angmom[0];
+            let pi = s.particles().orient[0].inverse() * s.particles().angmom[0];
             0.5 * (pi * pi / inertia).element_sum()
         };
-        let (e0, l0) = (energy(&s), s.particles.angmom[0]);
+        let (e0, l0) = (energy(&s), s.particles().angmom[0]);
         let (mut de, mut dl) = (0.0f64, 0.0f64);
         for _ in 0..steps {
             s.step();
             de = de.max((energy(&s) / e0 - 1.0).abs());
-            dl = dl.max((s.particles.angmom[0] - l0).length() / l0.length());
+            dl = dl.max((s.particles().angmom[0] - l0).length() / l0.length());
             let w2 = body_w2(&s);
             if w2.signum() != prev.signum() {
                 // linear interpolation inside the step
@@ -118,7 +118,7 @@ fn intermediate_axis_flips_with_the_analytic_period() {
             "energy {de:e}, angular momentum {dl:e}"
         );
         // the centre moves uniformly
-        assert!((s.particles.pos[0].x - 0.1 * s.time()).abs() < 1e-9);
+        assert!((s.particles().pos[0].x - 0.1 * s.time()).abs() < 1e-9);
     }
 }
 
@@ -129,12 +129,12 @@ fn energy_and_angular_momentum_are_conserved_over_1e5_steps() {
     let w_body = Vec3::new(0.3, 1.0, 0.2);
     let dt = 2e-4;
     let mut s = free_body(inertia, orient * w_body, orient, dt);
-    let l0 = s.particles.angmom[0];
-    let e0 = 0.5 * s.particles.omega[0].dot(l0);
+    let l0 = s.particles().angmom[0];
+    let e0 = 0.5 * s.particles().omega[0].dot(l0);
     let (mut de, mut dl) = (0.0f64, 0.0f64);
     for _ in 0..100_000 {
         s.step();
-        let p = &s.particles;
+        let p = &s.particles();
         // energy from the orientation (I in the body frame), not from the stored ω
         let pi = p.orient[0].inverse() * p.angmom[0];
         let e = 0.5 * (pi * pi / inertia).element_sum();
@@ -148,5 +148,5 @@ fn energy_and_angular_momentum_are_conserved_over_1e5_steps() {
     );
     assert!(de < 1e-8, "energy drift {de:e}");
     assert!(dl < 1e-12, "angular momentum drift {dl:e}");
-    assert!((s.particles.orient[0].length() - 1.0).abs() < 1e-12);
+    assert!((s.particles().orient[0].length() - 1.0).abs() < 1e-12);
 }

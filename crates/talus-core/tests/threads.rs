@@ -14,6 +14,11 @@ use talus_core::{Quat, SimConfig, Simulation, Vec3};
 /// A jittered lattice of 17 280 spheres of two sizes and materials, spaced so that most
 /// neighbours overlap slightly, with random velocities and spins, in a box of planes.
 fn scene(rolling: f64) -> Simulation {
+    scene_with(rolling, true)
+}
+
+/// [`scene`], with or without its walls.
+fn scene_with(rolling: f64, with_walls: bool) -> Simulation {
     let mats = vec![
         Material {
             name: "glass".into(),
@@ -68,13 +73,16 @@ fn scene(rolling: f64) -> Simulation {
         normal,
         material: 1,
     };
-    let walls = vec![
+    let mut walls = vec![
         plane(Vec3::ZERO, Vec3::Y),
         plane(Vec3::ZERO, Vec3::X),
         plane(Vec3::new(nx as f64 * h, 0.0, 0.0), -Vec3::X),
         plane(Vec3::ZERO, Vec3::Z),
         plane(Vec3::new(0.0, 0.0, nz as f64 * h), -Vec3::Z),
     ];
+    if !with_walls {
+        walls.clear();
+    }
     let cfg = SimConfig {
         dt: 2e-6,
         gravity: Vec3::new(0.0, -9.81, 0.0),
@@ -88,7 +96,7 @@ fn scene(rolling: f64) -> Simulation {
 
 /// Every particle's state as bits, in id order.
 fn state(sim: &Simulation) -> Vec<(u64, [u64; 9])> {
-    let p = &sim.particles;
+    let p = &sim.particles();
     let mut rows: Vec<_> = (0..p.len())
         .map(|i| {
             let (x, v, w) = (p.pos[i], p.vel[i], p.omega[i]);
@@ -115,8 +123,8 @@ fn run(threads: usize, rolling: f64, batched: bool) -> (Vec<(u64, [u64; 9])>, u6
             }
         }
         assert_eq!(sim.step, 400);
-        assert!(sim.instability.is_none());
-        (state(&sim), sim.rebuilds, sim.stats().contacts)
+        assert!(sim.instability().is_none());
+        (state(&sim), sim.counters().rebuilds, sim.stats().contacts)
     })
 }
 
@@ -148,11 +156,10 @@ fn one_and_two_threads_agree_bit_for_bit() {
 /// their weight.
 #[test]
 fn every_contact_is_evaluated_and_reaches_both_particles() {
-    let mut sim = scene(0.0);
-    sim.walls.clear();
+    let mut sim = scene_with(0.0, false);
     sim.setup();
-    let p = &sim.particles;
-    let g = sim.config.gravity;
+    let p = &sim.particles();
+    let g = sim.config().gravity;
     let (mut sum, mut scale, mut weight) = (Vec3::ZERO, 0.0, Vec3::ZERO);
     for i in 0..p.len() {
         sum += p.force[i];

@@ -232,9 +232,7 @@ fn mesh_sim(shape: &Arc<MeshShape>, bodies: &[Body], s: &Setup, walls: Vec<Wall>
         },
         sort_every: 0,
     };
-    let mut sim = Simulation::new(cfg, materials, table, p, walls);
-    sim.shapes = vec![Shape::Mesh(shape.clone())];
-    sim
+    Simulation::new(cfg, materials, table, p, walls).with_shapes(vec![Shape::Mesh(shape.clone())])
 }
 
 /// A box open at the top: the floor y = 0 and side walls at x, z = ±half (material 1).
@@ -254,7 +252,7 @@ fn floor() -> Vec<Wall> {
 
 /// World positions of particle `i`'s vertices.
 fn world_vertices<'a>(sim: &'a Simulation, shape: &'a MeshShape, i: usize) -> impl Iterator<Item = Vec3> + 'a {
-    let (x, q) = (sim.particles.pos[i], sim.particles.orient[i]);
+    let (x, q) = (sim.particles().pos[i], sim.particles().orient[i]);
     shape.body_mesh.vertices.iter().map(move |v| x + q * *v)
 }
 
@@ -357,13 +355,13 @@ fn cube_at_rest_on_a_plane_settles_at_the_analytic_overlap() {
             &s,
             floor(),
         );
-        let ystar = sim.pair_params.get(0, 1).yeff;
-        let m = sim.particles.mass[0];
+        let ystar = sim.pair_params().get(0, 1).yeff;
+        let m = sim.particles().mass[0];
         let steps = (t_end / dt).round() as u64;
         for _ in 0..steps {
             sim.step();
         }
-        let measured = 0.5 * a - sim.particles.pos[0].y;
+        let measured = 0.5 * a - sim.particles().pos[0].y;
         let want = c_l * m * g * a / (2.0 * ystar * a * a + c_l * m * g);
         let naive = c_l * m * g / (2.0 * ystar * a);
         let engine = sim.stats().max_overlap;
@@ -388,7 +386,7 @@ fn cube_at_rest_on_a_plane_settles_at_the_analytic_overlap() {
         );
         c.truth(
             &format!("C_l = {c_l}: cube at rest"),
-            sim.particles.vel[0].length() < 1e-9,
+            sim.particles().vel[0].length() < 1e-9,
         );
     }
     say!(out, "   runtime {:.2} s", t0.elapsed().as_secs_f64());
@@ -455,23 +453,23 @@ fn cube_on_an_incline_sticks_below_tan_theta_mu_and_slides_above() {
             sim.step();
             let t = sim.time();
             if t > t_transient {
-                let v = sim.particles.vel[0].x;
+                let v = sim.particles().vel[0].x;
                 n += 1.0;
                 st += t;
                 sv += v;
                 stt += t * t;
                 stv += t * v;
-                let (_, angle) = shape.file_orientation(sim.particles.orient[0]).to_axis_angle();
+                let (_, angle) = shape.file_orientation(sim.particles().orient[0]).to_axis_angle();
                 tilt = tilt.max(angle.abs().min((2.0 * PI - angle).abs()));
             }
             if k == 3 * steps / 4 {
-                x_late = sim.particles.pos[0];
+                x_late = sim.particles().pos[0];
             }
         }
         let fit = (n * stv - st * sv) / (n * stt - st * st);
-        let drift = (sim.particles.pos[0] - x_late).length();
-        let moved = (sim.particles.pos[0] - x0).length();
-        let speed = sim.particles.vel[0].length();
+        let drift = (sim.particles().pos[0] - x_late).length();
+        let moved = (sim.particles().pos[0] - x0).length();
+        let speed = sim.particles().vel[0].length();
         say!(
             out,
             "   {tan:<5}       {:>9.5}          {fit:>9.5}     {}  {drift:.2e}           {moved:.2e}        {speed:.2e}      {tilt:.1e}",
@@ -552,7 +550,7 @@ fn engine_impact(shape: &Arc<MeshShape>, pair: bool, v: f64, s: &Setup) -> Impac
     let mut sim = mesh_sim(shape, &bodies, s, walls);
     // approach speed along `dir`, and the centre-of-mass gap along it
     let closing = |sim: &Simulation| {
-        let p = &sim.particles;
+        let p = &sim.particles();
         if pair {
             (p.vel[0] - p.vel[1]).dot(dir)
         } else {
@@ -560,7 +558,7 @@ fn engine_impact(shape: &Arc<MeshShape>, pair: bool, v: f64, s: &Setup) -> Impac
         }
     };
     let distance = |sim: &Simulation| {
-        let p = &sim.particles;
+        let p = &sim.particles();
         if pair {
             (p.pos[1] - p.pos[0]).dot(dir)
         } else {
@@ -574,7 +572,7 @@ fn engine_impact(shape: &Arc<MeshShape>, pair: bool, v: f64, s: &Setup) -> Impac
     let cap = 1_000_000u64;
     while sim.step < cap {
         sim.step();
-        let f = sim.particles.force[0].length();
+        let f = sim.particles().force[0].length();
         if f > 0.0 {
             started = true;
             n += 1;
@@ -583,13 +581,13 @@ fn engine_impact(shape: &Arc<MeshShape>, pair: bool, v: f64, s: &Setup) -> Impac
             out.d_app = out.d_app.max(x0 - distance(&sim));
             out.spin = out
                 .spin
-                .max(sim.particles.omega[0].length() * shape.bounding_radius / v0);
+                .max(sim.particles().omega[0].length() * shape.bounding_radius / v0);
         } else if started && closing(&sim) < 0.0 {
             break;
         }
     }
     assert!(sim.step < cap, "impact did not end");
-    assert!(sim.instability.is_none(), "{:?}", sim.instability);
+    assert!(sim.instability().is_none(), "{:?}", sim.instability());
     assert!(
         out.spin < 1e-9,
         "a symmetric impact made the body spin: |ω| r/v = {:.3e}",
@@ -1267,7 +1265,7 @@ fn icosahedron_pile_is_deterministic_and_contained() {
     let t1 = t0.elapsed().as_secs_f64();
     let b = icosahedron_pile(&shape, r, half, &s, steps, true);
     let mut c = Checks::default();
-    let (pa, pb) = (&a.particles, &b.particles);
+    let (pa, pb) = (&a.particles(), &b.particles());
     c.truth("same particles", pa.id == pb.id && pa.len() == 20);
     let bits = |v: Vec3| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
     let mut differ = 0;
@@ -1286,7 +1284,10 @@ fn icosahedron_pile_is_deterministic_and_contained() {
         &format!("{differ} particles differ between single steps and fused batches"),
         differ == 0,
     );
-    c.truth(&format!("instability: {:?}", a.instability), a.instability.is_none());
+    c.truth(
+        &format!("instability: {:?}", a.instability()),
+        a.instability().is_none(),
+    );
     let finite = (0..pa.len())
         .all(|i| pa.pos[i].is_finite() && pa.vel[i].is_finite() && pa.omega[i].is_finite() && pa.orient[i].is_finite());
     c.truth("non-finite state", finite);
@@ -1294,7 +1295,7 @@ fn icosahedron_pile_is_deterministic_and_contained() {
     let mut depth: f64 = 0.0;
     for i in 0..pa.len() {
         for x in world_vertices(&a, &shape, i) {
-            for w in &a.walls {
+            for w in a.walls() {
                 depth = depth.max(-w.signed_distance(x));
             }
         }
@@ -1302,7 +1303,7 @@ fn icosahedron_pile_is_deterministic_and_contained() {
     // A vertex pressed into a plane: the overlap is a pentagonal pyramid of depth δ (edges at
     // atan φ from the axis), V° = (5/6) sin 72° φ² δ³ ≈ 2.075 δ³, l ≈ r, F = Y* V°/(C_l r).
     // Tolerance: the depth under the weight of 8 particles (a vertex pressed by a pile).
-    let ystar = a.pair_params.get(0, 1).yeff;
+    let ystar = a.pair_params().get(0, 1).yeff;
     let vertex_depth = |n: f64| (n * pa.mass[0] * 9.81 * 4.0 * r / (ystar * 2.075)).cbrt();
     let tol = vertex_depth(8.0);
     c.truth(
@@ -1336,7 +1337,7 @@ fn icosahedron_pile_is_deterministic_and_contained() {
         a.stats().contacts,
         pa.kinetic_energy(),
         top / r,
-        a.rebuilds
+        a.counters().rebuilds
     );
     say!(
         out,
@@ -1403,8 +1404,8 @@ fn icosahedron_bed_gives_the_same_bits_on_one_and_two_threads() {
                     contacts += sim.stats().contacts;
                 }
             }
-            assert!(sim.instability.is_none());
-            let p = &sim.particles;
+            assert!(sim.instability().is_none());
+            let p = &sim.particles();
             let bits: Vec<Vec<u64>> = (0..p.len())
                 .map(|i| {
                     let (x, v, w, q) = (p.pos[i], p.vel[i], p.omega[i], p.orient[i]);

@@ -81,7 +81,7 @@ impl Output {
         if vtk_on {
             let vdir = dir.join("vtk");
             std::fs::create_dir_all(&vdir)?;
-            if !sim.walls.is_empty() {
+            if !sim.walls().is_empty() {
                 out.write_walls(&vdir, sim)?;
             }
             out.series = Some(PvdSeries::new(vdir.join("particles.pvd")));
@@ -91,8 +91,8 @@ impl Output {
 
     fn write_walls(&mut self, vdir: &Path, sim: &Simulation) -> io::Result<()> {
         // planes drawn as squares spanning the domain (or the particles' box)
-        let bbox = sim.config.domain.unwrap_or_else(|| {
-            let p = &sim.particles.pos;
+        let bbox = sim.config().domain.unwrap_or_else(|| {
+            let p = &sim.particles().pos;
             let lo = p.iter().fold(Vec3::splat(f64::INFINITY), |a, b| a.min(*b));
             let hi = p.iter().fold(Vec3::splat(f64::NEG_INFINITY), |a, b| a.max(*b));
             if p.is_empty() {
@@ -113,7 +113,7 @@ impl Output {
         let mut pts = Vec::new();
         let mut tris = Vec::new();
         let mut ids = Vec::new();
-        for (k, w) in sim.walls.iter().enumerate() {
+        for (k, w) in sim.walls().iter().enumerate() {
             let Wall::Plane { point, normal, .. } = w;
             let c = centre - *normal * (centre - *point).dot(*normal);
             let (u, v) = normal.any_orthonormal_pair();
@@ -141,8 +141,8 @@ impl Output {
 
     /// Id order of the current storage (rows of every file are written by ascending id).
     fn id_order(sim: &Simulation) -> Vec<usize> {
-        let mut order: Vec<usize> = (0..sim.particles.len()).collect();
-        order.sort_unstable_by_key(|&i| sim.particles.id[i]);
+        let mut order: Vec<usize> = (0..sim.particles().len()).collect();
+        order.sort_unstable_by_key(|&i| sim.particles().id[i]);
         order
     }
 
@@ -154,15 +154,15 @@ impl Output {
             "{:?},{},{},{},{},{:?},{:?}",
             tidy(sim.time()),
             sim.step,
-            sim.particles.len(),
-            sim.removed,
+            sim.particles().len(),
+            sim.counters().removed,
             st.contacts,
-            sim.particles.kinetic_energy(),
+            sim.particles().kinetic_energy(),
             st.max_overlap
         )?;
         self.stats.flush()?;
         if let Some(series) = &mut self.series {
-            let p = &sim.particles;
+            let p = &sim.particles();
             let order = Self::id_order(sim);
             let pick3 = |c: &[Vec3]| order.iter().map(|&i| c[i].to_array()).collect::<Vec<_>>();
             let pos = pick3(&p.pos);
@@ -209,7 +209,7 @@ impl Output {
             if let Some(w) = &self.walls_file {
                 series.push(tidy(sim.time()), w.clone(), 1)?;
             }
-            if sim.particles.rigid.iter().any(|&r| r) {
+            if sim.particles().rigid.iter().any(|&r| r) {
                 let name = format!("bodies_{:06}.vtp", self.snapshots);
                 write_bodies(&series.dir().join(&name), sim, &order)?;
                 series.push(tidy(sim.time()), name, 2)?;
@@ -227,7 +227,7 @@ impl Output {
         if sim.step % *every != 0 {
             return Ok(());
         }
-        let p = &sim.particles;
+        let p = &sim.particles();
         for (k, &id) in ids.iter().enumerate() {
             let idx = match cache[k] {
                 Some(i) if i < p.len() && p.id[i] == id => Some(i),
@@ -267,7 +267,7 @@ impl Output {
         self.stats.flush()?;
         let mut f = create(&self.dir.join("final.csv"))?;
         writeln!(f, "id,shape,fixed,x,y,z,vx,vy,vz,wx,wy,wz,qw,qx,qy,qz,radius")?;
-        let p = &sim.particles;
+        let p = &sim.particles();
         for i in Self::id_order(sim) {
             let (x, v, w) = (p.pos[i], p.vel[i], p.omega[i]);
             let (q, radius) = file_orientation_and_radius(sim, i);
@@ -296,26 +296,26 @@ impl Output {
         f.flush()?;
         let steps = sim.step;
         let pps = if info.wall_seconds > 0.0 {
-            sim.particle_steps as f64 / info.wall_seconds
+            sim.counters().particle_steps as f64 / info.wall_seconds
         } else {
             0.0
         };
-        let t = &sim.timers;
+        let t = &sim.timers();
         let summary = serde_json::json!({
             "status": info.status,
             "message": info.message,
             "steps": steps,
             "time": tidy(sim.time()),
-            "particles": sim.particles.len(),
-            "removed": sim.removed,
+            "particles": sim.particles().len(),
+            "removed": sim.counters().removed,
             "wall_seconds": info.wall_seconds,
             "particle_steps_per_second": pps,
             "threads": info.threads,
             "version": env!("CARGO_PKG_VERSION"),
-            "particle_steps": sim.particle_steps,
-            "neighbor_rebuilds": sim.rebuilds,
-            "candidate_checks": sim.candidate_checks,
-            "contact_evaluations": sim.contact_evals,
+            "particle_steps": sim.counters().particle_steps,
+            "neighbor_rebuilds": sim.counters().rebuilds,
+            "candidate_checks": sim.counters().candidate_checks,
+            "contact_evaluations": sim.counters().contact_evals,
             "stage_seconds": {
                 "integrate": t.integrate.as_secs_f64(),
                 "neighbor": t.neighbor.as_secs_f64(),
@@ -333,8 +333,8 @@ impl Output {
 /// Orientation of particle `i` in the interface's convention (file frame to world) and the
 /// radius reported for it (sphere radius, or the volume-equivalent radius of a mesh).
 fn file_orientation_and_radius(sim: &Simulation, i: usize) -> (Quat, f64) {
-    let p = &sim.particles;
-    match sim.shapes.get(p.shape[i] as usize) {
+    let p = &sim.particles();
+    match sim.shapes().get(p.shape[i] as usize) {
         Some(Shape::Mesh(m)) if p.rigid[i] => (m.file_orientation(p.orient[i]), m.equivalent_radius()),
         _ => (p.orient[i], p.radius[i]),
     }
@@ -342,12 +342,12 @@ fn file_orientation_and_radius(sim: &Simulation, i: usize) -> (Quat, f64) {
 
 /// All mesh bodies of a snapshot as one surface, with the particle id of every triangle.
 fn write_bodies(path: &Path, sim: &Simulation, order: &[usize]) -> io::Result<()> {
-    let p = &sim.particles;
+    let p = &sim.particles();
     let mut pts = Vec::new();
     let mut tris = Vec::new();
     let mut ids = Vec::new();
     for &i in order {
-        let Some(Shape::Mesh(m)) = sim.shapes.get(p.shape[i] as usize) else {
+        let Some(Shape::Mesh(m)) = sim.shapes().get(p.shape[i] as usize) else {
             continue;
         };
         if !p.rigid[i] {

@@ -30,8 +30,8 @@ pub fn check(scene_path: &Path, sets: &[String]) -> u8 {
             let dt = ls.scene.simulation.dt;
             outln!(
                 "ok: {} particles, {} walls, {} steps of dt = {:e} s ({:.1} % of the Rayleigh time {:.3e} s), skin {:.3e} m",
-                b.sim.particles.len(),
-                b.sim.walls.len(),
+                b.sim.particles().len(),
+                b.sim.walls().len(),
                 b.nsteps,
                 dt,
                 100.0 * dt / b.rayleigh_time,
@@ -165,7 +165,7 @@ pub fn run(
                 .min(next_multiple(sim.step, trace_every))
                 .min(sim.step + BATCH);
             sim.advance(until - sim.step);
-            if sim.instability.is_some() {
+            if sim.instability().is_some() {
                 break;
             }
             let to = Instant::now();
@@ -181,7 +181,7 @@ pub fn run(
                     "{:.4} s, {:.0} steps/s, {} particles, {} contacts",
                     sim.time(),
                     rate,
-                    sim.particles.len(),
+                    sim.particles().len(),
                     sim.stats().contacts
                 ));
                 last_draw = Instant::now();
@@ -200,7 +200,7 @@ pub fn run(
         }
     };
     let sim = &b.sim;
-    let unstable = sim.instability.clone();
+    let unstable = sim.instability().cloned();
     if unstable.is_some() {
         // keep what the run had: one last snapshot of the state it stopped in
         let _ = output.snapshot(sim);
@@ -235,10 +235,10 @@ pub fn run(
         eprintln!(
             "done: {} steps, {} particles ({} removed), {:.2} s, {:.3e} particle-steps/s, {} thread(s) -> {}",
             sim.step,
-            sim.particles.len(),
-            sim.removed,
+            sim.particles().len(),
+            sim.counters().removed,
             wall,
-            sim.particle_steps as f64 / wall.max(1e-12),
+            sim.counters().particle_steps as f64 / wall.max(1e-12),
             nthreads,
             out_dir.display()
         );

@@ -27,6 +27,10 @@ impl Hasher for IntHasher {
         self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
     }
     #[inline]
+    fn write_u32(&mut self, x: u32) {
+        self.write_u64(x as u64);
+    }
+    #[inline]
     fn finish(&self) -> u64 {
         self.0
     }

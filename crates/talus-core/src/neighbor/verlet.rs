@@ -105,11 +105,19 @@ pub struct WallList {
     pub start: Vec<u32>,
 }
 
-/// Histories saved before a rebuild, keyed by ids.
+/// Identity of a particle–particle contact: (lower id, higher id, region of the pair). Convex
+/// and sphere pairs have one region, 0.
+pub type PairKey = (u64, u64, u32);
+
+/// Identity of a particle–wall contact: (particle id, wall index, feature of the wall). Planes
+/// have one feature, 0.
+pub type WallKey = (u64, u32, u32);
+
+/// Contact states saved before a rebuild, keyed by contact identity.
 #[derive(Default, Debug)]
 pub struct SavedHistory {
-    pairs: IntMap<(u64, u64), History>,
-    walls: IntMap<(u64, u32), History>,
+    pairs: IntMap<PairKey, History>,
+    walls: IntMap<WallKey, History>,
 }
 
 impl PairList {
@@ -130,9 +138,9 @@ impl PairList {
                     roll: self.roll[k],
                 };
                 if a < b {
-                    saved.pairs.insert((a, b), h);
+                    saved.pairs.insert((a, b, 0), h);
                 } else {
-                    saved.pairs.insert((b, a), h.flipped());
+                    saved.pairs.insert((b, a, 0), h.flipped());
                 }
             }
         }
@@ -189,9 +197,9 @@ impl PairList {
         for &[i, j] in &self.pairs {
             let (a, b) = (p.id[i as usize], p.id[j as usize]);
             let h = if a < b {
-                saved.pairs.get(&(a, b)).copied()
+                saved.pairs.get(&(a, b, 0)).copied()
             } else {
-                saved.pairs.get(&(b, a)).map(|h| h.flipped())
+                saved.pairs.get(&(b, a, 0)).map(|h| h.flipped())
             };
             self.touched.push(h.is_some());
             let h = h.unwrap_or_default();
@@ -200,6 +208,34 @@ impl PairList {
         }
         self.block = block_size(p);
         self.index_blocks(n);
+    }
+
+    /// Replaces the list by `entries` ((i, j) in storage order, ascending, with their history,
+    /// touched and active flags and remembered face), as [`Simulation::state`] read them.
+    ///
+    /// [`Simulation::state`]: crate::Simulation::state
+    pub fn restore(&mut self, p: &Particles, entries: impl Iterator<Item = ([u32; 2], History, bool, bool, u32)>) {
+        self.pairs.clear();
+        self.shear.clear();
+        self.roll.clear();
+        self.touched.clear();
+        self.active.clear();
+        self.witness.clear();
+        for (ij, h, touched, active, witness) in entries {
+            self.pairs.push(ij);
+            self.shear.push(h.shear);
+            self.roll.push(h.roll);
+            self.touched.push(touched);
+            self.active.push(active);
+            self.witness.push(witness);
+        }
+        self.cut_sq.clear();
+        self.cut_sq.extend(self.pairs.iter().map(|&[i, j]| {
+            let rsum = p.radius[i as usize] + p.radius[j as usize];
+            rsum * rsum
+        }));
+        self.block = block_size(p);
+        self.index_blocks(p.len());
     }
 
     /// Particles per force block.
@@ -257,7 +293,7 @@ impl WallList {
         saved.walls.clear();
         for (k, &[i, w]) in self.entries.iter().enumerate() {
             if self.active[k] {
-                saved.walls.insert((p.id[i as usize], w), self.hist[k]);
+                saved.walls.insert((p.id[i as usize], w, 0), self.hist[k]);
             }
         }
     }
@@ -273,13 +309,35 @@ impl WallList {
         for i in 0..p.len() {
             for (w, wall) in walls.iter().enumerate() {
                 if wall.signed_distance(p.pos[i]) <= p.radius[i] + skin {
-                    let h = saved.walls.get(&(p.id[i], w as u32)).copied();
+                    let h = saved.walls.get(&(p.id[i], w as u32, 0)).copied();
                     self.entries.push([i as u32, w as u32]);
                     self.active.push(h.is_some());
                     self.hist.push(h.unwrap_or_default());
                 }
             }
             self.start.push(self.entries.len() as u32);
+        }
+    }
+}
+
+impl WallList {
+    /// Replaces the list by `entries` ((particle, wall) ascending, history, active flag).
+    pub fn restore(&mut self, p: &Particles, entries: impl Iterator<Item = ([u32; 2], History, bool)>) {
+        self.entries.clear();
+        self.hist.clear();
+        self.active.clear();
+        for (e, h, a) in entries {
+            self.entries.push(e);
+            self.hist.push(h);
+            self.active.push(a);
+        }
+        self.start.clear();
+        self.start.resize(p.len() + 1, 0);
+        for &[i, _] in &self.entries {
+            self.start[i as usize + 1] += 1;
+        }
+        for q in 0..p.len() {
+            self.start[q + 1] += self.start[q];
         }
     }
 }

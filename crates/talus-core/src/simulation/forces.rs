@@ -1,304 +1,32 @@
-//! The simulation state and the time step.
-//!
-//! [`Simulation::step`] is one fixed list of stages (sphere-physics.md §4.2):
-//! 1. half kick and drift (integrated particles only), noting whether some particle is now
-//!    more than skin/2 from where it was at the last rebuild;
-//! 2. neighbour decision: if one is, save the contact histories,
-//!    remove particles that left the domain, sort particles by cell every `sort_every` steps,
-//!    rebuild the cell grid, the pair list and the wall list, restore the histories;
-//! 3. forces: every pair and wall contact into its own slot (in parallel, no shared writes),
-//!    then one gather per particle in a fixed order, then gravity — so the result does not
-//!    depend on the number of threads, bit for bit;
-//! 4. second half kick.
+//! Stage 3 of the step: contact forces by blocks of particles, then each block's body forces
+//! (gravity, external loads).
 
+use super::{Simulation, StepStats, RUNAWAY_OVERLAP};
 use crate::contact::volumetric::{self, BodyState};
 use crate::contact::{hertz_mindlin, ContactOptions, History, PairForce};
 use crate::geometry::convex::ConvexPolyhedron;
 use crate::geometry::{mesh_mesh, mesh_plane, sphere_plane, sphere_sphere};
-use crate::integrate;
-use crate::material::{Material, PairTable};
-use crate::math::Aabb;
-use crate::neighbor::verlet::SavedHistory;
-use crate::neighbor::{CellGrid, PairList, WallList};
+use crate::material::PairTable;
 use crate::par;
 use crate::particles::Particles;
 use crate::shape::Shape;
 use crate::wall::Wall;
 use crate::{Real, Vec3};
-use std::time::{Duration, Instant};
-
-/// Run-wide settings.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SimConfig {
-    /// Time step [s].
-    pub dt: Real,
-    /// Gravitational acceleration [m/s2].
-    pub gravity: Vec3,
-    /// Neighbour-list skin [m] (LIGGGHTS `neighbor SKIN bin`).
-    pub skin: Real,
-    /// Particles whose centre leaves this box are removed at the next rebuild.
-    pub domain: Option<Aabb>,
-    /// Contact-law options.
-    pub contact: ContactOptions,
-    /// Re-sort particles by cell at the first rebuild after every this many steps (0: never).
-    /// Sorting changes only the order of floating-point sums.
-    pub sort_every: u64,
-}
-
-/// Counts from the latest force evaluation.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct StepStats {
-    /// Pair and wall contacts in touch.
-    pub contacts: usize,
-    /// Largest overlap δ [m].
-    pub max_overlap: Real,
-}
-
-/// Why a run was stopped as unstable.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Instability {
-    /// Step at which it was detected.
-    pub step: u64,
-    /// Particle id(s) involved.
-    pub ids: Vec<u64>,
-    /// What happened.
-    pub reason: String,
-}
-
-/// Wall-clock time per stage.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct StageTimers {
-    /// Integration (both half steps).
-    pub integrate: Duration,
-    /// Neighbour decision and rebuilds.
-    pub neighbor: Duration,
-    /// Contact forces, gather, gravity.
-    pub forces: Duration,
-}
-
-/// Overlap beyond this fraction of the smaller radius means the run has blown up.
-pub const RUNAWAY_OVERLAP: Real = 0.5;
-
-/// All state of a run.
-#[derive(Debug)]
-pub struct Simulation {
-    /// Settings.
-    pub config: SimConfig,
-    /// Materials (particles and walls refer to them by index).
-    pub materials: Vec<Material>,
-    /// Contact parameters per material pair.
-    pub pair_params: PairTable,
-    /// Particle state. Masses, radii and `fixed` flags are read into per-particle factors at
-    /// every neighbour rebuild; change them only before the first step.
-    pub particles: Particles,
-    /// Walls.
-    pub walls: Vec<Wall>,
-    /// Shapes, indexed by `Particles::shape` (may be empty when every particle is a sphere).
-    pub shapes: Vec<Shape>,
-    /// Steps taken.
-    pub step: u64,
-    /// Particles removed for leaving the domain.
-    pub removed: u64,
-    /// Neighbour-list builds (including the first).
-    pub rebuilds: u64,
-    /// Sum over the steps taken of the particles present in each (for throughput figures).
-    pub particle_steps: u64,
-    /// Sum over the force evaluations of the candidate pairs and wall entries tested.
-    pub candidate_checks: u64,
-    /// Sum over the force evaluations of the contacts in touch (each evaluated by a contact law).
-    pub contact_evals: u64,
-    /// Time per stage.
-    pub timers: StageTimers,
-    /// Set when the run became unstable; the caller stops.
-    pub instability: Option<Instability>,
-    stats: StepStats,
-    pairs: PairList,
-    wall_list: WallList,
-    grid: CellGrid,
-    x_hold: Vec<Vec3>,
-    saved: SavedHistory,
-    pair_buf: Vec<PairForce>,
-    lanes: bool,
-    last_sort: u64,
-    kick: integrate::Kick,
-    initialized: bool,
-    gravity_acc: Vec3,
-}
 
 impl Simulation {
-    /// A simulation at step 0. Inputs are assumed validated (see `talus-io`).
-    pub fn new(
-        config: SimConfig,
-        materials: Vec<Material>,
-        pair_params: PairTable,
-        particles: Particles,
-        walls: Vec<Wall>,
-    ) -> Self {
-        // LIGGGHTS `fix gravity`: magnitude times the unit direction.
-        let gmag = config.gravity.length();
-        let gravity_acc = if gmag > 0.0 {
-            gmag * (config.gravity / gmag)
-        } else {
-            Vec3::ZERO
-        };
-        Simulation {
-            config,
-            materials,
-            pair_params,
-            particles,
-            walls,
-            shapes: Vec::new(),
-            step: 0,
-            removed: 0,
-            rebuilds: 0,
-            particle_steps: 0,
-            candidate_checks: 0,
-            contact_evals: 0,
-            timers: StageTimers::default(),
-            instability: None,
-            stats: StepStats::default(),
-            pairs: PairList::default(),
-            wall_list: WallList::default(),
-            grid: CellGrid::default(),
-            x_hold: Vec::new(),
-            saved: SavedHistory::default(),
-            pair_buf: Vec::new(),
-            lanes: false,
-            last_sort: 0,
-            kick: integrate::Kick::default(),
-            initialized: false,
-            gravity_acc,
-        }
-    }
-
-    /// Simulated time [s].
-    pub fn time(&self) -> Real {
-        self.step as Real * self.config.dt
-    }
-
-    /// Counts from the latest force evaluation.
-    pub fn stats(&self) -> StepStats {
-        self.stats
-    }
-
-    /// Setup (§4.1): build the lists and compute the forces once without advancing histories.
-    /// Called by the first [`step`](Self::step) if not called before.
-    pub fn setup(&mut self) {
-        if self.initialized {
-            return;
-        }
-        self.initialized = true;
-        // the batched sphere kernel covers Hertz–Mindlin without rolling resistance
-        self.lanes = !self.particles.rigid.iter().any(|&r| r) && !self.pair_params.any_rolling();
-        self.rebuild(false);
-        self.compute_forces(false);
-    }
-
-    /// One time step (§4.2): half kick and drift, neighbour decision, forces, half kick.
-    pub fn step(&mut self) {
-        self.advance(1);
-    }
-
-    /// `n` time steps: the same states as `n` calls of [`step`](Self::step), bit for bit, faster:
-    /// each step's second half kick runs in one pass over the particles with the next step's
-    /// first half kick and drift ([`integrate::kick_drift`]). Use it between outputs. Stops after
-    /// the step in which the run became unstable (if a velocity became non-finite, the particles
-    /// that stayed finite have then drifted half a step further than [`step`](Self::step)
-    /// leaves them).
-    pub fn advance(&mut self, n: u64) {
-        if n == 0 {
-            return;
-        }
-        self.setup();
-        let dt = self.config.dt;
-        let limit_sq = (0.5 * self.config.skin) * (0.5 * self.config.skin);
-        let t0 = Instant::now();
-        let mut moved = integrate::half_kick_drift(&mut self.particles, &self.kick, dt, &self.x_hold, limit_sq);
-        self.timers.integrate += t0.elapsed();
-        for s in 0..n {
-            let t1 = Instant::now();
-            if moved {
-                self.rebuild(true);
-            }
-            let t2 = Instant::now();
-            self.compute_forces(true);
-            let t3 = Instant::now();
-            self.step += 1;
-            self.particle_steps += self.particles.len() as u64;
-            let last = s + 1 == n || self.instability.is_some();
-            let bad = if last {
-                integrate::half_kick(&mut self.particles, &self.kick, dt)
-            } else {
-                let (bad, mv) = integrate::kick_drift(&mut self.particles, &self.kick, dt, &self.x_hold, limit_sq);
-                moved = mv;
-                bad
-            };
-            self.timers.neighbor += t2 - t1;
-            self.timers.forces += t3 - t2;
-            self.timers.integrate += t3.elapsed();
-            if let Some(i) = bad {
-                self.flag(vec![self.particles.id[i]], "velocity or spin became non-finite".into());
-            }
-            if last || self.instability.is_some() {
-                break;
-            }
-        }
-    }
-
-    fn flag(&mut self, ids: Vec<u64>, reason: String) {
-        if self.instability.is_none() {
-            self.instability = Some(Instability {
-                step: self.step,
-                ids,
-                reason,
-            });
-        }
-    }
-
-    /// Saves histories, removes escaped particles, sorts if due, and rebuilds all lists.
-    fn rebuild(&mut self, count: bool) {
-        self.pairs.save(&self.particles, &mut self.saved);
-        self.wall_list.save(&self.particles, &mut self.saved);
-        let n = self.particles.len();
-        let mut order: Vec<usize> = match &self.config.domain {
-            Some(d) => (0..n).filter(|&i| d.contains(self.particles.pos[i])).collect(),
-            None => (0..n).collect(),
-        };
-        self.removed += (n - order.len()) as u64;
-        let rmax = self.particles.radius.iter().copied().fold(0.0, Real::max);
-        let cell = 2.0 * rmax + self.config.skin;
-        if self.config.sort_every > 0 && (self.step >= self.last_sort + self.config.sort_every || !count) {
-            self.last_sort = self.step;
-            self.grid.build(&self.particles.pos, cell);
-            let key = &self.grid.cell_of;
-            order.sort_by_key(|&i| (key[i], i));
-        }
-        if order.len() != n || order.iter().enumerate().any(|(k, &i)| k != i) {
-            self.particles.permute(&order);
-        }
-        self.kick.compute(&self.particles, self.config.dt);
-        self.grid.build(&self.particles.pos, cell);
-        self.pairs
-            .build(&self.particles, &self.grid, self.config.skin, &self.saved);
-        self.wall_list
-            .build(&self.particles, &self.walls, self.config.skin, &self.saved);
-        self.x_hold.clone_from(&self.particles.pos);
-        self.rebuilds += 1;
-    }
-
-    /// Step 3 of §4.2: contact forces summed per particle, then gravity.
+    /// Step 3 of §4.2: contact forces summed per particle, then the body forces.
     ///
     /// Particles are taken in blocks (`PairList::block`: equal blocks of at most 8192
     /// particles, an even number of them; 64 when there are mesh bodies; storage order, i.e.
     /// cell order), one task per block: the block's pairs (those whose i is in the block) in
     /// list order, adding each contact's force to its particles in the block and leaving it in
     /// the pair's slot when j lies in a later block; then the block's wall contacts, then
-    /// gravity. Then, as soon as every block reaching into it is done (in the task that joins
-    /// them), each particle of the block adds the slots of its cross-block pairs in list order.
-    /// Every particle's sum is thus taken in one fixed order whatever the number of threads —
-    /// the same bits on 1 and N threads — and within a block it is the order of the pair list,
-    /// as LIGGGHTS adds a half list.
-    fn compute_forces(&mut self, update: bool) {
+    /// gravity and the external loads. Then, as soon as every block reaching into it is done
+    /// (in the task that joins them), each particle of the block adds the slots of its
+    /// cross-block pairs in list order. Every particle's sum is thus taken in one fixed order
+    /// whatever the number of threads — the same bits on 1 and N threads — and within a block
+    /// it is the order of the pair list, as LIGGGHTS adds a half list.
+    pub(super) fn compute_forces(&mut self, update: bool) {
         let mut force = std::mem::take(&mut self.particles.force);
         let mut torque = std::mem::take(&mut self.particles.torque);
         // the accumulators start at zero: cleared by the drift that used them (or never
@@ -314,9 +42,10 @@ impl Simulation {
             update,
             lanes: self.lanes,
             gravity: self.gravity_acc,
+            external: self.external,
         };
-        let pl = &mut self.pairs;
-        let wl = &mut self.wall_list;
+        let pl = &mut self.nb.pairs;
+        let wl = &mut self.nb.walls;
         let n = force.len();
         self.pair_buf.resize(pl.pairs.len(), PairForce::default());
         let lists = Lists {
@@ -356,10 +85,10 @@ impl Simulation {
             contacts: pacc.n + wacc.n,
             max_overlap: Real::max(pacc.max_delta, wacc.max_delta),
         };
-        self.candidate_checks += (self.pairs.pairs.len() + self.wall_list.entries.len()) as u64;
-        self.contact_evals += (pacc.n + wacc.n) as u64;
+        self.counters.candidate_checks += (self.nb.pairs.pairs.len() + self.nb.walls.entries.len()) as u64;
+        self.counters.contact_evals += (pacc.n + wacc.n) as u64;
         if pacc.worst > RUNAWAY_OVERLAP {
-            let [i, j] = self.pairs.pairs[pacc.worst_k];
+            let [i, j] = self.nb.pairs.pairs[pacc.worst_k];
             let ids = vec![self.particles.id[i as usize], self.particles.id[j as usize]];
             self.flag(
                 ids,
@@ -370,30 +99,6 @@ impl Simulation {
                 ),
             );
         }
-    }
-
-    /// Pairs of particles that overlap by more than `tolerance` times the smaller radius,
-    /// as (id, id, overlap [m]); pairs of two fixed particles are ignored. For input checks.
-    pub fn initial_overlaps(&self, tolerance: Real) -> Vec<(u64, u64, Real)> {
-        let p = &self.particles;
-        let rmax = p.radius.iter().copied().fold(0.0, Real::max);
-        let mut grid = CellGrid::default();
-        grid.build(&p.pos, 2.0 * rmax);
-        let mut out = Vec::new();
-        for i in 0..p.len() {
-            grid.for_each_near(grid.cell_of[i], |j| {
-                let j = j as usize;
-                if j <= i || (p.fixed[i] && p.fixed[j]) || p.rigid[i] || p.rigid[j] {
-                    return;
-                }
-                let d = p.radius[i] + p.radius[j] - p.pos[i].distance(p.pos[j]);
-                if d > tolerance * p.radius[i].min(p.radius[j]) {
-                    out.push((p.id[i].min(p.id[j]), p.id[i].max(p.id[j]), d));
-                }
-            });
-        }
-        out.sort_by_key(|a| (a.0, a.1));
-        out
     }
 }
 
@@ -545,6 +250,8 @@ struct ForceCtx<'a> {
     /// Sphere pairs go through the batched kernel (no rolling resistance in the run).
     lanes: bool,
     gravity: Vec3,
+    /// Add `Particles::ext_force` and `ext_torque` (some particle carries an external load).
+    external: bool,
 }
 
 /// A run of the pair list (`base` is the index of its first pair) with its scratch space.
@@ -615,6 +322,24 @@ impl ForceCtx<'_> {
         }
     }
 
+    /// The body forces of particles `base..end` (`force` and `torque` start at `base`): gravity
+    /// (LIGGGHTS `fix gravity`, m g), then the external loads a coupled solver set.
+    #[inline]
+    fn body_forces(&self, base: usize, end: usize, force: &mut [Vec3], torque: &mut [Vec3]) {
+        let p = self.p;
+        for (f, &m) in force[..end - base].iter_mut().zip(&p.mass[base..end]) {
+            *f += m * self.gravity;
+        }
+        if self.external {
+            for (f, &e) in force[..end - base].iter_mut().zip(&p.ext_force[base..end]) {
+                *f += e;
+            }
+            for (t, &e) in torque[..end - base].iter_mut().zip(&p.ext_torque[base..end]) {
+                *t += e;
+            }
+        }
+    }
+
     /// One block's own work: its pairs, its wall contacts, gravity (cross-block sums follow in
     /// [`blocks`](Self::blocks)).
     fn block(&self, b: usize, d: BlockData, l: &Lists) -> (Acc, Acc) {
@@ -667,9 +392,7 @@ impl ForceCtx<'_> {
                 None => wall_active[a] = false,
             }
         }
-        for (f, &m) in force[..end - base].iter_mut().zip(&self.p.mass[base..end]) {
-            *f += m * self.gravity;
-        }
+        self.body_forces(base, end, force, torque);
         (pacc, wacc)
     }
 

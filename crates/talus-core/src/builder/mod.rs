@@ -1,0 +1,529 @@
+//! The scene builder: scene parts in, a checked [`Simulation`] out.
+//!
+//! Every part is validated as it is added (one validator per kind of part, [`validate`]), and
+//! [`SceneBuilder::build`] then checks the assembled scene ([`checks`]: coefficients for every
+//! material pair that can meet, particles inside the domain and clear of each other and of the
+//! walls, the time step against the Rayleigh time and the stiffest mesh contact). All problems
+//! are collected and returned together; a scene with none gives a ready simulation. Masses and
+//! inertias come from the shapes and materials ([`crate::simulation::runtime`]).
+//!
+//! Errors name the part by its scene path (`materials.glass.density`), so that a front end can
+//! say where in its input the problem is.
+//!
+//! ```
+//! use talus_core::builder::{SceneBuilder, Settings};
+//! use talus_core::material::Interaction;
+//! use talus_core::simulation::ParticleSpec;
+//! use talus_core::Vec3;
+//!
+//! let mut b = SceneBuilder::new(Settings::new(1e-6).with_gravity(Vec3::new(0.0, -9.81, 0.0)));
+//! let glass = b.material("glass", 2500.0, 1e8, 0.3);
+//! b.default_interaction(Interaction { restitution: 0.5, friction: 0.3, rolling_friction: 0.0 });
+//! let ball = b.sphere_shape("ball", 0.01);
+//! b.plane_wall("floor", Vec3::ZERO, Vec3::Y, glass);
+//! b.particles("drop", vec![ParticleSpec::new(1, ball, glass, Vec3::new(0.0, 0.02, 0.0))]);
+//! let mut sim = b.build().expect("a valid scene").sim;
+//! sim.advance(100);
+//! assert_eq!(sim.step, 100);
+//! ```
+
+pub mod checks;
+pub mod validate;
+
+use crate::contact::ContactOptions;
+use crate::material::{Interaction, Material, PairTable};
+use crate::math::Aabb;
+use crate::pack::{self, Region};
+use crate::particles::Particles;
+use crate::rng::Rng;
+use crate::shape::{MeshShape, Shape};
+use crate::simulation::runtime::{self, ParticleSpec, Resolved};
+use crate::simulation::{SimConfig, Simulation};
+use crate::wall::Wall;
+use crate::{Quat, Real, Vec3};
+use std::collections::BTreeMap;
+use std::fmt;
+use std::sync::Arc;
+
+/// Initial overlaps beyond this fraction of the smaller radius are input errors.
+pub const OVERLAP_TOLERANCE: Real = 0.01;
+/// A mesh body's deepest vertex behind a wall, beyond this fraction of its volume-equivalent
+/// radius, is an input error.
+pub const MESH_WALL_TOLERANCE: Real = 0.1;
+/// A time step above this fraction of the Rayleigh time draws a warning.
+pub const RAYLEIGH_WARN: Real = 0.2;
+
+/// One problem with a scene part.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BuildError {
+    /// Scene path of the part (`materials.glass.density`, `particles.bed`).
+    pub key: String,
+    /// What is wrong.
+    pub message: String,
+    /// How to fix it.
+    pub hint: String,
+}
+
+impl BuildError {
+    /// A new error.
+    pub fn new(key: impl Into<String>, message: impl Into<String>, hint: impl Into<String>) -> Self {
+        BuildError {
+            key: key.into(),
+            message: message.into(),
+            hint: hint.into(),
+        }
+    }
+}
+
+impl fmt::Display for BuildError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.key, self.message)?;
+        if !self.hint.is_empty() {
+            write!(f, " (fix: {})", self.hint)?;
+        }
+        Ok(())
+    }
+}
+
+/// Every problem found, in the order found.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BuildErrors(pub Vec<BuildError>);
+
+impl fmt::Display for BuildErrors {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (k, e) in self.0.iter().enumerate() {
+            if k > 0 {
+                writeln!(f)?;
+            }
+            write!(f, "{e}")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for BuildErrors {}
+
+/// Run-wide settings of a scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings {
+    /// Time step [s].
+    pub dt: Real,
+    /// Gravitational acceleration [m/s²].
+    pub gravity: Vec3,
+    /// Neighbour skin [m]; `None`: 15 % of the largest particle diameter.
+    pub skin: Option<Real>,
+    /// Particles leaving this box are removed.
+    pub domain: Option<Aabb>,
+    /// Contact-law options.
+    pub contact: ContactOptions,
+    /// Re-sort by cell every this many steps (0: never).
+    pub sort_every: u64,
+}
+
+impl Settings {
+    /// Defaults with this time step: no gravity, automatic skin, no domain, default contact
+    /// options, sorting every 1000 steps.
+    pub fn new(dt: Real) -> Self {
+        Settings {
+            dt,
+            gravity: Vec3::ZERO,
+            skin: None,
+            domain: None,
+            contact: ContactOptions::default(),
+            sort_every: 1000,
+        }
+    }
+
+    /// The same settings with this gravity.
+    pub fn with_gravity(mut self, g: Vec3) -> Self {
+        self.gravity = g;
+        self
+    }
+}
+
+/// Particles placed at random without overlap (seeded).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PackSpec {
+    /// Where.
+    pub region: Region,
+    /// How many.
+    pub count: usize,
+    /// Shape index.
+    pub shape: u32,
+    /// Material index.
+    pub material: u32,
+    /// Generator seed.
+    pub seed: u64,
+    /// Initial velocity.
+    pub velocity: Vec3,
+    /// Mesh shapes: uniformly random orientations (from their own stream).
+    pub random_orientation: bool,
+}
+
+/// A scene ready to run.
+#[derive(Debug)]
+pub struct Built {
+    /// The simulation at step 0.
+    pub sim: Simulation,
+    /// Non-fatal remarks.
+    pub warnings: Vec<String>,
+    /// The Rayleigh time of the smallest, softest particle [s].
+    pub rayleigh_time: Real,
+    /// The neighbour skin used [m].
+    pub skin: Real,
+}
+
+/// A particle group: given particles, or a pack to place.
+#[derive(Clone, Debug)]
+enum Group {
+    Given(Vec<ParticleSpec>),
+    Pack(PackSpec),
+}
+
+/// Collects scene parts and builds a checked simulation (see the module docs).
+#[derive(Debug)]
+pub struct SceneBuilder {
+    settings: Settings,
+    materials: Vec<Material>,
+    /// (material a, material b) with a ≤ b → (name of the entry, coefficients).
+    interactions: BTreeMap<(u32, u32), (String, Interaction)>,
+    default: Option<Interaction>,
+    shape_names: Vec<String>,
+    shapes: Vec<Shape>,
+    wall_names: Vec<String>,
+    walls: Vec<Wall>,
+    groups: Vec<(String, Group)>,
+    errors: Vec<BuildError>,
+    warnings: Vec<String>,
+}
+
+impl SceneBuilder {
+    /// An empty scene with these settings (checked now).
+    pub fn new(settings: Settings) -> Self {
+        SceneBuilder {
+            errors: validate::settings(&settings),
+            settings,
+            materials: Vec::new(),
+            interactions: BTreeMap::new(),
+            default: None,
+            shape_names: Vec::new(),
+            shapes: Vec::new(),
+            wall_names: Vec::new(),
+            walls: Vec::new(),
+            groups: Vec::new(),
+            warnings: Vec::new(),
+        }
+    }
+
+    /// Adds a material; returns its index.
+    pub fn material(&mut self, name: &str, density: Real, youngs_modulus: Real, poisson_ratio: Real) -> u32 {
+        let m = Material {
+            name: name.into(),
+            density,
+            youngs_modulus,
+            poisson_ratio,
+        };
+        self.errors.extend(validate::material(&m));
+        self.materials.push(m);
+        (self.materials.len() - 1) as u32
+    }
+
+    /// Material index by name.
+    pub fn material_index(&self, name: &str) -> Option<u32> {
+        self.materials.iter().position(|m| m.name == name).map(|k| k as u32)
+    }
+
+    /// Names of the materials, in index order.
+    pub fn material_names(&self) -> Vec<&str> {
+        self.materials.iter().map(|m| m.name.as_str()).collect()
+    }
+
+    /// Coefficients of every material pair without its own entry.
+    pub fn default_interaction(&mut self, c: Interaction) {
+        self.errors.extend(validate::interaction("interactions.default", &c));
+        self.default = Some(c);
+    }
+
+    /// Coefficients of the material pair (a, b), entry `name` (`interactions.NAME` in errors).
+    pub fn interaction(&mut self, name: &str, a: u32, b: u32, c: Interaction) {
+        self.errors
+            .extend(validate::interaction(&format!("interactions.{name}"), &c));
+        let key = (a.min(b), a.max(b));
+        if let Some((other, _)) = self.interactions.insert(key, (name.into(), c)) {
+            let (na, nb) = (&self.materials[a as usize].name, &self.materials[b as usize].name);
+            self.errors.push(BuildError::new(
+                format!("interactions.{name}.pair"),
+                format!("the pair ({na}, {nb}) is also given by [interactions.{other}]"),
+                "keep one entry per material pair",
+            ));
+        }
+    }
+
+    /// Adds a sphere shape; returns its index.
+    pub fn sphere_shape(&mut self, name: &str, diameter: Real) -> u32 {
+        if !(diameter > 0.0 && diameter.is_finite()) {
+            self.errors.push(BuildError::new(
+                format!("shapes.{name}.diameter"),
+                format!("diameter {diameter} must be positive"),
+                "give the diameter in m",
+            ));
+        }
+        self.push_shape(name, Shape::Sphere { radius: 0.5 * diameter })
+    }
+
+    /// Adds a mesh shape (prepared from its surface by [`MeshShape::new`]); returns its index.
+    pub fn mesh_shape(&mut self, name: &str, shape: Arc<MeshShape>) -> u32 {
+        self.push_shape(name, Shape::Mesh(shape))
+    }
+
+    /// Reserves a shape index for a shape that could not be made (its error already reported
+    /// by the caller), so that later indices stay aligned with the caller's names.
+    pub fn failed_shape(&mut self, name: &str) -> u32 {
+        self.push_shape(name, Shape::Sphere { radius: Real::NAN })
+    }
+
+    fn push_shape(&mut self, name: &str, s: Shape) -> u32 {
+        self.shape_names.push(name.into());
+        self.shapes.push(s);
+        (self.shapes.len() - 1) as u32
+    }
+
+    /// Shape by index.
+    pub fn shape(&self, k: u32) -> Option<&Shape> {
+        self.shapes.get(k as usize)
+    }
+
+    /// Adds a plane wall through `point` with normal `normal` (any non-zero length) pointing to
+    /// the particle side.
+    pub fn plane_wall(&mut self, name: &str, point: Vec3, normal: Vec3, material: u32) {
+        let ok = point.is_finite() && normal.is_finite() && normal.length() > 0.0;
+        if !ok {
+            self.errors.push(BuildError::new(
+                format!("walls.{name}.normal"),
+                "the plane needs a finite point and a non-zero normal",
+                "e.g. point = [0.0, 0.0, 0.0], normal = [0.0, 1.0, 0.0]",
+            ));
+            return;
+        }
+        self.wall_names.push(name.into());
+        self.walls.push(Wall::plane(point, normal, material));
+    }
+
+    /// Adds a group of particles with their ids. Groups of given particles are placed before
+    /// packs, whose ids continue after the largest given id.
+    pub fn particles(&mut self, group: &str, specs: Vec<ParticleSpec>) {
+        self.check_refs(group, specs.first().map(|s| (s.shape, s.material)));
+        self.groups.push((group.into(), Group::Given(specs)));
+    }
+
+    /// Adds a pack group.
+    pub fn pack(&mut self, group: &str, spec: PackSpec) {
+        self.errors.extend(validate::pack(group, &spec));
+        self.check_refs(group, Some((spec.shape, spec.material)));
+        self.groups.push((group.into(), Group::Pack(spec)));
+    }
+
+    /// A warning to report with the build (a front end's remark on its input).
+    pub fn warn(&mut self, w: String) {
+        self.warnings.push(w);
+    }
+
+    /// An error found by the front end (a file that does not parse, an unknown name), reported
+    /// with the builder's.
+    pub fn error(&mut self, e: BuildError) {
+        self.errors.push(e);
+    }
+
+    fn check_refs(&mut self, group: &str, refs: Option<(u32, u32)>) {
+        let Some((_, m)) = refs else { return };
+        if let Some(mat) = self.materials.get(m as usize) {
+            if mat.youngs_modulus.is_infinite() {
+                self.errors.push(BuildError::new(
+                    format!("particles.{group}.material"),
+                    format!("material '{}' is rigid (infinite modulus)", mat.name),
+                    "rigid materials are for walls; give particles a finite youngs_modulus",
+                ));
+            }
+        }
+    }
+
+    /// Checks the assembled scene and returns the simulation at step 0, or every problem found.
+    pub fn build(mut self) -> Result<Built, BuildErrors> {
+        if !self.errors.is_empty() {
+            return Err(BuildErrors(self.errors));
+        }
+        let (parts, groups) = self.place();
+        let missing = checks::coefficients(&self, &parts);
+        self.errors.extend(missing);
+        if !self.errors.is_empty() {
+            return Err(BuildErrors(self.errors));
+        }
+        let mut particles = Particles::default();
+        for (init, rigid) in &parts {
+            runtime::push(&mut particles, init, *rigid);
+        }
+        let mut errs = checks::shapes_supported(&self, &parts);
+        errs.extend(checks::placement(&self, &parts, &groups));
+        let s = &self.settings;
+        let dmax = parts.iter().map(|p| 2.0 * p.0.radius).fold(0.0, Real::max);
+        let skin = s.skin.unwrap_or(if dmax > 0.0 { 0.15 * dmax } else { 1e-3 });
+        let config = SimConfig {
+            dt: s.dt,
+            gravity: s.gravity,
+            skin,
+            domain: s.domain,
+            contact: s.contact,
+            sort_every: s.sort_every,
+        };
+        let default = self.default;
+        let table = PairTable::new(&self.materials, |a, b| {
+            self.interactions
+                .get(&(a as u32, b as u32))
+                .map(|x| x.1)
+                .or(default)
+                .unwrap_or(Interaction {
+                    restitution: 1.0,
+                    friction: 0.0,
+                    rolling_friction: 0.0,
+                })
+        });
+        let sim = Simulation::new(config, self.materials.clone(), table, particles, self.walls.clone())
+            .with_shapes(self.shapes.clone());
+        errs.extend(checks::overlaps(&sim));
+        let t_r = checks::time_step(&sim, &mut errs, &mut self.warnings);
+        if parts.is_empty() {
+            self.warnings.push("the scene has no particles".into());
+        }
+        if !errs.is_empty() {
+            return Err(BuildErrors(errs));
+        }
+        Ok(Built {
+            sim,
+            warnings: self.warnings,
+            rayleigh_time: t_r,
+            skin,
+        })
+    }
+
+    /// Resolves the given groups and places the packs: every particle in scene order with its
+    /// group index. Problems go to `self.errors`.
+    fn place(&mut self) -> (Vec<Resolved>, Vec<usize>) {
+        let mut parts = Vec::new();
+        let mut group_of = Vec::new();
+        let mut seen: BTreeMap<u64, usize> = BTreeMap::new();
+        for (g, (name, group)) in self.groups.iter().enumerate() {
+            let Group::Given(specs) = group else { continue };
+            for s in specs {
+                if let Some(&other) = seen.get(&s.id) {
+                    self.errors.push(BuildError::new(
+                        format!("particles.{name}"),
+                        format!("particle id {} is also used in group '{}'", s.id, self.groups[other].0),
+                        "ids must be unique across all particle groups",
+                    ));
+                    continue;
+                }
+                seen.insert(s.id, g);
+                match runtime::resolve(s, &self.shapes, &self.materials) {
+                    Ok(r) => {
+                        parts.push(r);
+                        group_of.push(g);
+                    }
+                    Err(e) => self.errors.push(BuildError::new(
+                        format!("particles.{name}"),
+                        e.to_string(),
+                        "give finite values and known shapes and materials",
+                    )),
+                }
+            }
+        }
+        let mut next_id = parts.iter().map(|p| p.0.id).max().map_or(1, |m| m + 1);
+        for (g, (name, group)) in self.groups.iter().enumerate() {
+            let Group::Pack(spec) = group else { continue };
+            match pack_group(spec, &self.shapes, &self.walls, &parts, next_id) {
+                Ok(specs) => {
+                    for s in specs {
+                        next_id += 1;
+                        match runtime::resolve(&s, &self.shapes, &self.materials) {
+                            Ok(r) => {
+                                parts.push(r);
+                                group_of.push(g);
+                            }
+                            Err(e) => self
+                                .errors
+                                .push(BuildError::new(format!("particles.{name}"), e.to_string(), "")),
+                        }
+                    }
+                }
+                Err(Some(pe)) => self.errors.push(BuildError::new(
+                    format!("particles.{name}"),
+                    format!("placed only {} of {} particles: {}", pe.placed, pe.requested, pe.reason),
+                    "enlarge the region, lower the count, or use a file group",
+                )),
+                Err(None) => {}
+            }
+        }
+        (parts, group_of)
+    }
+
+    /// Shape names in index order.
+    pub fn shape_names(&self) -> &[String] {
+        &self.shape_names
+    }
+
+    /// Group names in the order added.
+    fn group_name(&self, g: usize) -> &str {
+        &self.groups[g].0
+    }
+}
+
+/// The particles of a pack group (ids from `first_id`); `Err(None)` when the shape has no
+/// usable size (its error is reported elsewhere).
+fn pack_group(
+    spec: &PackSpec,
+    shapes: &[Shape],
+    walls: &[Wall],
+    parts: &[Resolved],
+    first_id: u64,
+) -> Result<Vec<ParticleSpec>, Option<pack::PackError>> {
+    let shape = shapes.get(spec.shape as usize).ok_or(None)?;
+    let r = match shape {
+        Shape::Sphere { radius } => *radius,
+        Shape::Mesh(m) => m.bounding_radius,
+    };
+    if r.is_nan() || r <= 0.0 {
+        return Err(None);
+    }
+    // orientations from their own stream, so that they do not change the positions
+    let mut orng = Rng::new(spec.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0x5EED);
+    let existing: Vec<(Vec3, Real)> = parts.iter().map(|p| (p.0.pos, p.0.radius)).collect();
+    let pts = pack::pack(&spec.region, spec.count, r, spec.seed, &existing, walls).map_err(Some)?;
+    Ok(pts
+        .into_iter()
+        .enumerate()
+        .map(|(k, c)| {
+            let orient = match shape {
+                Shape::Mesh(_) if spec.random_orientation => random_quat(&mut orng),
+                _ => Quat::IDENTITY,
+            };
+            ParticleSpec {
+                orient,
+                vel: spec.velocity,
+                ..ParticleSpec::new(first_id + k as u64, spec.shape, spec.material, c)
+            }
+        })
+        .collect())
+}
+
+/// A uniformly distributed random rotation (Shoemake 1992).
+fn random_quat(rng: &mut Rng) -> Quat {
+    let (u1, u2, u3) = (rng.uniform(), rng.uniform(), rng.uniform());
+    let tau = 2.0 * std::f64::consts::PI;
+    let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
+    Quat::from_xyzw(
+        a * (tau * u2).sin(),
+        a * (tau * u2).cos(),
+        b * (tau * u3).sin(),
+        b * (tau * u3).cos(),
+    )
+    .normalize()
+}

@@ -1,0 +1,138 @@
+//! One validator per kind of scene part: each returns the problems it finds, with the part's
+//! scene path, what is wrong and how to fix it.
+
+use super::{BuildError, PackSpec, Settings};
+use crate::material::{Interaction, Material};
+use crate::pack::Region;
+
+/// `[simulation]`, `[domain]` and `[neighbor]` values.
+pub fn settings(s: &Settings) -> Vec<BuildError> {
+    let mut e = Vec::new();
+    if !(s.dt > 0.0 && s.dt.is_finite()) {
+        e.push(BuildError::new(
+            "simulation.dt",
+            format!("time step {} must be positive", s.dt),
+            "set dt to a positive value such as 1e-6",
+        ));
+    }
+    if !s.gravity.is_finite() {
+        e.push(BuildError::new(
+            "simulation.gravity",
+            "gravity must be finite",
+            "give three finite numbers, e.g. [0.0, -9.81, 0.0]",
+        ));
+    }
+    if let Some(d) = &s.domain {
+        if !(d.min.is_finite() && d.max.is_finite() && d.min.cmplt(d.max).all()) {
+            e.push(BuildError::new(
+                "domain",
+                "min must be below max on every axis",
+                "give domain.min and domain.max as finite [x, y, z] with min < max",
+            ));
+        }
+    }
+    if let Some(sk) = s.skin {
+        if !(sk > 0.0 && sk.is_finite()) {
+            e.push(BuildError::new(
+                "neighbor.skin",
+                format!("skin {sk} must be positive"),
+                "a skin of 10–20 % of the particle diameter is typical",
+            ));
+        }
+    }
+    e
+}
+
+/// `[materials.NAME]`.
+pub fn material(m: &Material) -> Vec<BuildError> {
+    let key = |k: &str| format!("materials.{}.{k}", m.name);
+    let mut e = Vec::new();
+    if !(m.density > 0.0 && m.density.is_finite()) {
+        e.push(BuildError::new(
+            key("density"),
+            format!("density {} must be positive", m.density),
+            "give the density in kg/m3, e.g. 2650.0",
+        ));
+    }
+    if m.youngs_modulus.is_nan() || m.youngs_modulus <= 0.0 {
+        e.push(BuildError::new(
+            key("youngs_modulus"),
+            format!("Young's modulus {} must be positive", m.youngs_modulus),
+            "give the modulus in Pa, e.g. 5e8 (inf makes a rigid wall material)",
+        ));
+    }
+    if !(0.0..=0.5).contains(&m.poisson_ratio) {
+        e.push(BuildError::new(
+            key("poisson_ratio"),
+            format!("Poisson ratio {} is outside [0, 0.5]", m.poisson_ratio),
+            "use a value between 0 and 0.5, e.g. 0.3",
+        ));
+    }
+    e
+}
+
+/// `[interactions.NAME]` (`key` is `interactions.NAME`).
+pub fn interaction(key: &str, c: &Interaction) -> Vec<BuildError> {
+    let mut e = Vec::new();
+    if !(c.restitution > 0.0 && c.restitution <= 1.0) {
+        e.push(BuildError::new(
+            format!("{key}.restitution"),
+            format!("restitution {} is outside (0, 1]", c.restitution),
+            "use a value above 0 and at most 1 (1: elastic)",
+        ));
+    }
+    if !(c.friction >= 0.0 && c.friction.is_finite()) {
+        e.push(BuildError::new(
+            format!("{key}.friction"),
+            format!("friction {} must be >= 0", c.friction),
+            "use a finite value >= 0",
+        ));
+    }
+    if !(c.rolling_friction >= 0.0 && c.rolling_friction.is_finite()) {
+        e.push(BuildError::new(
+            format!("{key}.rolling_friction"),
+            format!("rolling friction {} must be >= 0", c.rolling_friction),
+            "use a finite value >= 0 (0: none)",
+        ));
+    }
+    e
+}
+
+/// `[particles.NAME]` of kind pack: region and velocity.
+pub fn pack(group: &str, p: &PackSpec) -> Vec<BuildError> {
+    let mut e = Vec::new();
+    let key = format!("particles.{group}.region");
+    match &p.region {
+        Region::Box { min, max } => {
+            if !(min.is_finite() && max.is_finite() && min.cmplt(*max).all()) {
+                e.push(BuildError::new(
+                    key,
+                    "box min must be below max on every axis",
+                    "give finite min and max corners",
+                ));
+            }
+        }
+        Region::Cylinder {
+            base,
+            axis,
+            radius,
+            height,
+        } => {
+            if !(base.is_finite() && axis.is_finite() && axis.length() > 0.0 && *radius > 0.0 && *height > 0.0) {
+                e.push(BuildError::new(
+                    key,
+                    "the cylinder needs a finite base, a non-zero axis and positive radius and height",
+                    "e.g. { cylinder = { base = [0, 0, 0], axis = [0, 1, 0], radius = 0.1, height = 0.5 } }",
+                ));
+            }
+        }
+    }
+    if !p.velocity.is_finite() {
+        e.push(BuildError::new(
+            format!("particles.{group}.velocity"),
+            "velocity must be finite",
+            "give three finite numbers",
+        ));
+    }
+    e
+}

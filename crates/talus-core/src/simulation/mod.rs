@@ -1,0 +1,316 @@
+//! The simulation and its time step.
+//!
+//! [`Simulation::advance`] runs one fixed list of stages per step (docs/sphere-physics.md §4.2):
+//! 1. **integrate, first half**: half kick and drift of the integrated particles
+//!    ([`integrate`]); the same pass notes whether a particle is now more than skin/2 from where
+//!    it was at the last rebuild (the neighbour decision of §5.1 needs the new positions, and
+//!    reading them again would cost a pass);
+//! 2. **neighbours**: if one is, rebuild ([`neighbors`]): save contact states by identity,
+//!    drop particles that left the domain, sort by cell when due, rebuild grid, pair list and
+//!    wall list, restore the contact states;
+//! 3. **forces** ([`forces`]): every contact by blocks of particles (contact laws on the
+//!    geometry of each shape pair), then the body forces of each block (gravity, then the
+//!    external loads a coupled solver sets) — summed in an order that does not depend on the
+//!    number of threads;
+//! 4. **integrate, second half**: the second half kick (fused with the next step's stage 1
+//!    when several steps run in one call: one pass over the particles, the same bits).
+//!
+//! Between steps the scene may change through the API ([`runtime`]: particles added or
+//! removed, external loads set) and the whole state can be read and written back
+//! ([`state`]: `state()` / `restore()`).
+
+mod forces;
+mod neighbors;
+pub mod runtime;
+pub mod state;
+mod stats;
+
+pub use runtime::{ParticleSpec, RuntimeError};
+pub use state::{RestoreError, SimState};
+pub use stats::{Instability, RunCounters, StageTimers, StepStats, RUNAWAY_OVERLAP};
+
+use crate::contact::{ContactOptions, PairForce};
+use crate::integrate;
+use crate::material::{Material, PairTable};
+use crate::math::Aabb;
+use crate::neighbor::verlet::SavedHistory;
+use crate::neighbor::{CellGrid, IntMap, PairList, WallList};
+use crate::particles::Particles;
+use crate::shape::Shape;
+use crate::wall::Wall;
+use crate::{Real, Vec3};
+use std::time::Instant;
+
+/// Run-wide settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimConfig {
+    /// Time step [s].
+    pub dt: Real,
+    /// Gravitational acceleration [m/s2].
+    pub gravity: Vec3,
+    /// Neighbour-list skin [m] (LIGGGHTS `neighbor SKIN bin`).
+    pub skin: Real,
+    /// Particles whose centre leaves this box are removed at the next rebuild.
+    pub domain: Option<Aabb>,
+    /// Contact-law options.
+    pub contact: ContactOptions,
+    /// Re-sort particles by cell at the first rebuild after every this many steps (0: never).
+    /// Sorting changes only the order of floating-point sums.
+    pub sort_every: u64,
+}
+
+/// The neighbour stage's data: grid, lists (which own the live contact states) and what the
+/// rebuild decision compares with.
+#[derive(Debug, Default)]
+struct Neighbors {
+    grid: CellGrid,
+    pairs: PairList,
+    walls: WallList,
+    /// Positions at the last rebuild.
+    x_hold: Vec<Vec3>,
+    /// Contact states between the save and the restore of a rebuild (scratch).
+    saved: SavedHistory,
+    /// Step of the last sort by cell.
+    last_sort: u64,
+}
+
+/// A discrete element simulation: the scene (materials, shapes, walls, particles), its
+/// settings, the state of every contact and the counters of the run.
+///
+/// Build one with [`crate::builder::SceneBuilder`] (checked) or [`Simulation::new`] (inputs
+/// assumed valid), then [`advance`](Self::advance). Between calls the scene may change
+/// through [`add_particles`](Self::add_particles), [`remove_particles`](Self::remove_particles)
+/// and [`set_external_load`](Self::set_external_load); [`state`](Self::state) and
+/// [`restore`](Self::restore) read and write the whole dynamic state.
+#[derive(Debug)]
+pub struct Simulation {
+    config: SimConfig,
+    materials: Vec<Material>,
+    pair_params: PairTable,
+    particles: Particles,
+    walls: Vec<Wall>,
+    shapes: Vec<Shape>,
+    /// Steps taken.
+    pub step: u64,
+    counters: RunCounters,
+    timers: StageTimers,
+    instability: Option<Instability>,
+    stats: StepStats,
+    nb: Neighbors,
+    kick: integrate::Kick,
+    /// Force stage scratch: the forces of pairs that reach into a later block.
+    pair_buf: Vec<PairForce>,
+    /// Sphere pairs go through the batched kernel (set at setup).
+    lanes: bool,
+    initialized: bool,
+    /// The lists no longer match the particles (added or removed through the API): the next
+    /// step first rebuilds them and re-evaluates the forces.
+    stale: bool,
+    /// Ids to remove at the next refresh.
+    to_remove: Vec<u64>,
+    /// Some particle carries an external load.
+    external: bool,
+    /// Storage index by id, built on demand after each reordering.
+    index: Option<IntMap<u64, u32>>,
+    gravity_acc: Vec3,
+}
+
+impl Simulation {
+    /// A simulation at step 0. Inputs are assumed valid ([`crate::builder::SceneBuilder`]
+    /// checks them).
+    pub fn new(
+        config: SimConfig,
+        materials: Vec<Material>,
+        pair_params: PairTable,
+        particles: Particles,
+        walls: Vec<Wall>,
+    ) -> Self {
+        // LIGGGHTS `fix gravity`: magnitude times the unit direction.
+        let gmag = config.gravity.length();
+        let gravity_acc = if gmag > 0.0 {
+            gmag * (config.gravity / gmag)
+        } else {
+            Vec3::ZERO
+        };
+        let external = particles
+            .ext_force
+            .iter()
+            .chain(&particles.ext_torque)
+            .any(|f| *f != Vec3::ZERO);
+        Simulation {
+            config,
+            materials,
+            pair_params,
+            particles,
+            walls,
+            shapes: Vec::new(),
+            step: 0,
+            counters: RunCounters::default(),
+            timers: StageTimers::default(),
+            instability: None,
+            stats: StepStats::default(),
+            nb: Neighbors::default(),
+            kick: integrate::Kick::default(),
+            pair_buf: Vec::new(),
+            lanes: false,
+            initialized: false,
+            stale: false,
+            to_remove: Vec::new(),
+            external,
+            index: None,
+            gravity_acc,
+        }
+    }
+
+    /// The same simulation with these shapes (indexed by `Particles::shape`).
+    pub fn with_shapes(mut self, shapes: Vec<Shape>) -> Self {
+        self.shapes = shapes;
+        self
+    }
+
+    /// Settings.
+    pub fn config(&self) -> &SimConfig {
+        &self.config
+    }
+    /// Materials (particles and walls refer to them by index).
+    pub fn materials(&self) -> &[Material] {
+        &self.materials
+    }
+    /// Contact parameters per material pair.
+    pub fn pair_params(&self) -> &PairTable {
+        &self.pair_params
+    }
+    /// The particles, in storage order (which changes at rebuilds; ids are stable).
+    pub fn particles(&self) -> &Particles {
+        &self.particles
+    }
+    /// Walls.
+    pub fn walls(&self) -> &[Wall] {
+        &self.walls
+    }
+    /// Shapes, indexed by `Particles::shape` (may be empty when every particle is a sphere).
+    pub fn shapes(&self) -> &[Shape] {
+        &self.shapes
+    }
+    /// Counters of the run (rebuilds, removals, work done).
+    pub fn counters(&self) -> &RunCounters {
+        &self.counters
+    }
+    /// Wall-clock time per stage.
+    pub fn timers(&self) -> &StageTimers {
+        &self.timers
+    }
+    /// Set when the run became unstable; the caller stops.
+    pub fn instability(&self) -> Option<&Instability> {
+        self.instability.as_ref()
+    }
+
+    /// Simulated time [s].
+    pub fn time(&self) -> Real {
+        self.step as Real * self.config.dt
+    }
+
+    /// Counts from the latest force evaluation.
+    pub fn stats(&self) -> StepStats {
+        self.stats
+    }
+
+    /// Setup (§4.1): build the lists and compute the forces once without advancing histories.
+    /// Called by the first [`step`](Self::step) if not called before.
+    pub fn setup(&mut self) {
+        if self.initialized {
+            self.refresh();
+            return;
+        }
+        self.initialized = true;
+        self.stale = false;
+        self.choose_kernels();
+        self.rebuild(false);
+        self.compute_forces(false);
+    }
+
+    /// One time step (§4.2).
+    pub fn step(&mut self) {
+        self.advance(1);
+    }
+
+    /// `n` time steps: the same states as `n` calls of [`step`](Self::step), bit for bit, faster:
+    /// each step's second half kick runs in one pass over the particles with the next step's
+    /// first half kick and drift ([`integrate::kick_drift`]). Use it between outputs. Stops after
+    /// the step in which the run became unstable (if a velocity became non-finite, the particles
+    /// that stayed finite have then drifted half a step further than [`step`](Self::step)
+    /// leaves them).
+    pub fn advance(&mut self, n: u64) {
+        if n == 0 {
+            return;
+        }
+        self.setup();
+        let dt = self.config.dt;
+        let limit_sq = (0.5 * self.config.skin) * (0.5 * self.config.skin);
+        let t0 = Instant::now();
+        // stage 1: first half kick and drift (+ the displacement test of stage 2)
+        let mut moved = integrate::half_kick_drift(&mut self.particles, &self.kick, dt, &self.nb.x_hold, limit_sq);
+        self.timers.integrate += t0.elapsed();
+        for s in 0..n {
+            let t1 = Instant::now();
+            // stage 2: neighbours
+            if moved {
+                self.rebuild(true);
+            }
+            let t2 = Instant::now();
+            // stage 3: contact and body forces
+            self.compute_forces(true);
+            let t3 = Instant::now();
+            self.step += 1;
+            self.counters.particle_steps += self.particles.len() as u64;
+            // stage 4: second half kick, fused with the next step's stage 1
+            let last = s + 1 == n || self.instability.is_some();
+            let bad = if last {
+                integrate::half_kick(&mut self.particles, &self.kick, dt)
+            } else {
+                let (bad, mv) = integrate::kick_drift(&mut self.particles, &self.kick, dt, &self.nb.x_hold, limit_sq);
+                moved = mv;
+                bad
+            };
+            self.timers.neighbor += t2 - t1;
+            self.timers.forces += t3 - t2;
+            self.timers.integrate += t3.elapsed();
+            if let Some(i) = bad {
+                self.flag(vec![self.particles.id[i]], "velocity or spin became non-finite".into());
+            }
+            if last || self.instability.is_some() {
+                break;
+            }
+        }
+    }
+
+    /// After particles were added or removed between steps: rebuild the lists and evaluate the
+    /// forces again, without advancing histories (as at setup), so that the next step starts
+    /// from forces that match the particles.
+    fn refresh(&mut self) {
+        if !self.stale {
+            return;
+        }
+        self.stale = false;
+        self.choose_kernels();
+        self.particles.force.fill(Vec3::ZERO);
+        self.particles.torque.fill(Vec3::ZERO);
+        self.rebuild(true);
+        self.compute_forces(false);
+    }
+
+    /// The batched sphere kernel covers Hertz–Mindlin without rolling resistance.
+    fn choose_kernels(&mut self) {
+        self.lanes = !self.particles.rigid.iter().any(|&r| r) && !self.pair_params.any_rolling();
+    }
+
+    fn flag(&mut self, ids: Vec<u64>, reason: String) {
+        if self.instability.is_none() {
+            self.instability = Some(Instability {
+                step: self.step,
+                ids,
+                reason,
+            });
+        }
+    }
+}

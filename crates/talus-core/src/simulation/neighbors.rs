@@ -1,0 +1,73 @@
+//! Stage 2 of the step: the neighbour rebuild (docs/sphere-physics.md §5), and the initial
+//! overlap check that reuses the cell grid.
+
+use super::Simulation;
+use crate::neighbor::CellGrid;
+use crate::Real;
+use std::collections::HashSet;
+
+impl Simulation {
+    /// Saves the contact states by identity, removes particles that left the domain (or that
+    /// the API removed), sorts by cell if due, rebuilds grid, pair list and wall list, and
+    /// restores the contact states. `count`: a rebuild of the run (false at setup, which also
+    /// sorts whenever sorting is on).
+    pub(super) fn rebuild(&mut self, count: bool) {
+        let nb = &mut self.nb;
+        nb.pairs.save(&self.particles, &mut nb.saved);
+        nb.walls.save(&self.particles, &mut nb.saved);
+        let n = self.particles.len();
+        let mut order: Vec<usize> = match &self.config.domain {
+            Some(d) => (0..n).filter(|&i| d.contains(self.particles.pos[i])).collect(),
+            None => (0..n).collect(),
+        };
+        self.counters.removed += (n - order.len()) as u64;
+        if !self.to_remove.is_empty() {
+            let gone: HashSet<u64> = self.to_remove.drain(..).collect();
+            order.retain(|&i| !gone.contains(&self.particles.id[i]));
+        }
+        let rmax = self.particles.radius.iter().copied().fold(0.0, Real::max);
+        let cell = 2.0 * rmax + self.config.skin;
+        if self.config.sort_every > 0 && (self.step >= nb.last_sort + self.config.sort_every || !count) {
+            nb.last_sort = self.step;
+            nb.grid.build(&self.particles.pos, cell);
+            let key = &nb.grid.cell_of;
+            order.sort_by_key(|&i| (key[i], i));
+        }
+        if order.len() != n || order.iter().enumerate().any(|(k, &i)| k != i) {
+            self.particles.permute(&order);
+            self.index = None;
+        }
+        // the integrator's per-particle factors follow the storage order
+        self.kick.compute(&self.particles, self.config.dt);
+        nb.grid.build(&self.particles.pos, cell);
+        nb.pairs.build(&self.particles, &nb.grid, self.config.skin, &nb.saved);
+        nb.walls
+            .build(&self.particles, &self.walls, self.config.skin, &nb.saved);
+        nb.x_hold.clone_from(&self.particles.pos);
+        self.counters.rebuilds += 1;
+    }
+
+    /// Pairs of particles that overlap by more than `tolerance` times the smaller radius,
+    /// as (id, id, overlap [m]); pairs of two fixed particles are ignored. For input checks.
+    pub fn initial_overlaps(&self, tolerance: Real) -> Vec<(u64, u64, Real)> {
+        let p = &self.particles;
+        let rmax = p.radius.iter().copied().fold(0.0, Real::max);
+        let mut grid = CellGrid::default();
+        grid.build(&p.pos, 2.0 * rmax);
+        let mut out = Vec::new();
+        for i in 0..p.len() {
+            grid.for_each_near(grid.cell_of[i], |j| {
+                let j = j as usize;
+                if j <= i || (p.fixed[i] && p.fixed[j]) || p.rigid[i] || p.rigid[j] {
+                    return;
+                }
+                let d = p.radius[i] + p.radius[j] - p.pos[i].distance(p.pos[j]);
+                if d > tolerance * p.radius[i].min(p.radius[j]) {
+                    out.push((p.id[i].min(p.id[j]), p.id[i].max(p.id[j]), d));
+                }
+            });
+        }
+        out.sort_by_key(|a| (a.0, a.1));
+        out
+    }
+}

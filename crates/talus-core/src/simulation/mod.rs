@@ -82,6 +82,61 @@ struct Neighbors {
 /// through [`add_particles`](Self::add_particles), [`remove_particles`](Self::remove_particles)
 /// and [`set_external_load`](Self::set_external_load); [`state`](Self::state) and
 /// [`restore`](Self::restore) read and write the whole dynamic state.
+///
+/// A box of 100 spheres, changed between steps and resumed from its state:
+///
+/// ```
+/// use talus_core::builder::{PackSpec, SceneBuilder, Settings};
+/// use talus_core::material::Interaction;
+/// use talus_core::pack::Region;
+/// use talus_core::simulation::ParticleSpec;
+/// use talus_core::{Simulation, Vec3};
+///
+/// fn scene() -> Simulation {
+///     let g = Vec3::new(0.0, -9.81, 0.0);
+///     let mut b = SceneBuilder::new(Settings::new(1e-5).with_gravity(g));
+///     let glass = b.material("glass", 2500.0, 1e7, 0.3);
+///     b.default_interaction(Interaction { restitution: 0.5, friction: 0.4, rolling_friction: 0.0 });
+///     let ball = b.sphere_shape("ball", 0.01);
+///     let l = 0.1;
+///     b.plane_wall("floor", Vec3::ZERO, Vec3::Y, glass);
+///     b.plane_wall("left", Vec3::ZERO, Vec3::X, glass);
+///     b.plane_wall("right", Vec3::new(l, 0.0, 0.0), -Vec3::X, glass);
+///     b.plane_wall("back", Vec3::ZERO, Vec3::Z, glass);
+///     b.plane_wall("front", Vec3::new(0.0, 0.0, l), -Vec3::Z, glass);
+///     let region = Region::Box { min: Vec3::ZERO, max: Vec3::splat(l) };
+///     b.pack("bed", PackSpec {
+///         region, count: 100, shape: ball, material: glass, seed: 7,
+///         velocity: Vec3::ZERO, random_orientation: false,
+///     });
+///     b.build().expect("a valid scene").sim
+/// }
+///
+/// let mut a = scene();
+/// a.advance(2000);
+/// // between steps: two more spheres above the bed, an upward pull on sphere 1
+/// let (ball, glass) = (0, 0);
+/// a.add_particles(&[
+///     ParticleSpec::new(101, ball, glass, Vec3::new(0.03, 0.13, 0.05)),
+///     ParticleSpec::new(102, ball, glass, Vec3::new(0.07, 0.13, 0.05)),
+/// ]).unwrap();
+/// a.set_external_load(1, Vec3::new(0.0, 2e-3, 0.0), Vec3::ZERO).unwrap();
+/// a.advance(1000);
+/// let saved = a.state();
+/// a.advance(1000);
+///
+/// // a new simulation of the same scene, resumed from the saved state
+/// let mut b = scene();
+/// b.restore(&saved).unwrap();
+/// b.advance(1000);
+/// assert_eq!(b.particles().len(), 102);
+/// let bits = |s: &Simulation| -> Vec<u64> {
+///     let p = s.particles();
+///     p.pos.iter().chain(&p.vel).chain(&p.omega).flat_map(|v| v.to_array()).map(f64::to_bits).collect()
+/// };
+/// assert_eq!(bits(&a), bits(&b));
+/// assert_eq!(a.state(), b.state());
+/// ```
 #[derive(Debug)]
 pub struct Simulation {
     config: SimConfig,

@@ -1,8 +1,8 @@
 //! Chung & Ooi (2011), "Benchmark tests for verifying discrete element modelling codes at
 //! particle impact level", Granular Matter 13:643–656: tests 1–8 through the public core API.
 //!
-//! Parameters and expected values: `shared/docs/benchmarks.md` §5.1 and
-//! `shared/docs/validation.md`. Where the published value is a closed form (Hertz, rigid-body
+//! Parameters and expected values: `docs/benchmarks.md` §5.1 and
+//! `docs/validation.md` ("Acceptance criteria"). Where the published value is a closed form (Hertz, rigid-body
 //! gross sliding) the bound is the paper's own 1 %. Where it was read off a figure (the digitised
 //! curves `benchmark{4,5,6,8}_graph*.dat` of the Kratos DEMApplication reproduction), each test
 //! states the reading precision it assumes.

@@ -1,5 +1,5 @@
 //! Talus against LIGGGHTS 3.8.0 on the reference decks in `validation/liggghts/` (copies of
-//! `shared/reference/liggghts/`, the oblique files trimmed to every 5th or 4th row).
+//! `validation/liggghts/` (commands in its README), the oblique files trimmed to every 5th or 4th row).
 //!
 //! Each case rebuilds the deck's setup through the core API, steps it, and compares every
 //! printed column. The bound asserted is a round-off bound of 1e-11 of the column's peak,

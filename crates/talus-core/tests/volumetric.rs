@@ -1,5 +1,5 @@
 //! Physics validation of the volumetric contact model for mesh particles
-//! (`shared/docs/volumetric-model.md`, validation.md "Meshes and the volumetric model"), through
+//! (`docs/volumetric-model.md`, docs/validation.md "Meshes and the volumetric model"), through
 //! the public core API only:
 //!
 //! 1. a cube at rest on a plane: the equilibrium overlap solves k* δ = m g;

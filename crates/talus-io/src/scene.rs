@@ -1,5 +1,5 @@
 //! The scene file (TOML): its schema, `--set` overrides, and the defaults written back to
-//! `scene.toml`. The contract is `shared/docs/interface.md`; semantic checks live in
+//! `scene.toml`. The contract is `docs/interface.md` (every key: `docs/scene.md`); semantic checks live in
 //! [`crate::build`].
 
 use crate::error::InputError;

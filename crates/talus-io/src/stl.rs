@@ -615,7 +615,7 @@ mod tests {
 
     fn shapes_dir() -> PathBuf {
         let here = Path::new(env!("CARGO_MANIFEST_DIR"));
-        let candidates = [here.join("../../shapes")]; // the project's copy of shared/shapes
+        let candidates = [here.join("../../shapes")]; // the project's shapes/ directory
         candidates
             .iter()
             .find(|p| p.is_dir())

@@ -1,4 +1,4 @@
-//! The mass properties of the five shapes of `shapes/` (copies of shared/shapes) against two
+//! The mass properties of the five shapes of `shapes/` against two
 //! independent estimates: a fine voxel integration with the exact colour function, and Monte
 //! Carlo sampling with a ray-parity inside test (validation.md "Meshes": "the shapes in
 //! shapes/ against an independent computation"). Prints the table.

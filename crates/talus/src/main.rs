@@ -1,4 +1,4 @@
-//! `talus`: the command line of the Talus DEM engine (contract: shared/docs/interface.md).
+//! `talus`: the command line of the Talus DEM engine (contract: docs/interface.md).
 //!
 //! Exit status: 0 success, 2 bad input (scene, CSV, options), 3 run aborted as unstable.
 

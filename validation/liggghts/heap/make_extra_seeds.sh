@@ -1,7 +1,7 @@
 #!/bin/bash
 # Regenerates the extra LIGGGHTS seeds of summary_added.txt (mu = 0 and 1: seeds 2-5 at dt 1e-5; mu = 1: seeds 2-3 at dt 1e-6).
 # Needs Debian's liggghts (apt-get install -y liggghts) and the initial states of
-# shared/reference/liggghts/heap/initial/ (*.data) in ./initial/. Writes final_*.txt here.
+# the initial states in ./initial/ (*.data, from python3 gen_heap.py 1700 S initial/heap_sS for S = 2..5). Writes final_*.txt here.
 set -eu
 cd "$(dirname "$0")"
 for mu in 0.0 1.0; do for s in 2 3 4 5; do

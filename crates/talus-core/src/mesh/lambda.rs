@@ -423,7 +423,7 @@ mod tests {
     use std::collections::HashMap;
     use std::time::Instant;
 
-    const SHAPES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shapes"); // the project's copy of shared/shapes
+    const SHAPES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shapes"); // the project's shapes/ directory
 
     // ----- meshes -----------------------------------------------------------------------------
 

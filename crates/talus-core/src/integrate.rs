@@ -13,8 +13,8 @@
 
 use crate::par;
 use crate::particles::Particles;
+use crate::tuning::{PARTICLE_CHUNK as CHUNK, ROTATION_CHUNK as RCHUNK, ROTATION_MIN, STREAM_MIN};
 use crate::{Quat, Real, Vec3};
-use rayon::prelude::*;
 
 /// Solid-sphere inertia factor I = 0.4 m r² (LIGGGHTS `INERTIA`).
 pub const SPHERE_INERTIA: Real = 0.4;
@@ -99,8 +99,17 @@ pub fn angular_velocity(q: Quat, l: Vec3, inertia: Vec3) -> Vec3 {
     q * ((q.inverse() * l) / inertia)
 }
 
-/// Particles per parallel task in the particle loops (large: a task costs about a microsecond).
-pub const CHUNK: usize = 2048;
+/// How a particle is integrated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Motion {
+    /// Not integrated.
+    Fixed,
+    /// A sphere: `nve/sphere` (ω integrated directly).
+    Sphere,
+    /// A rigid body of general shape: angular momentum and the DLM rotation.
+    Rigid,
+}
 
 /// How each particle is integrated, and its kick factors, precomputed for one storage order.
 /// The factors are LIGGGHTS's own expressions (`dtfm = dtf / m`, `dtirot = (dtf/0.4)/(r r m)`,
@@ -108,13 +117,13 @@ pub const CHUNK: usize = 2048;
 /// in the step loop.
 #[derive(Clone, Debug, Default)]
 pub struct Kick {
-    /// 0: fixed, 1: sphere, 2: rigid body.
-    pub kind: Vec<u8>,
+    /// How each particle moves.
+    pub kind: Vec<Motion>,
     /// dtf / m.
     pub dtfm: Vec<Real>,
     /// (dtf / 0.4) / (r r m) for spheres (unused for rigid bodies).
     pub dtirot: Vec<Real>,
-    /// Some particle is a free rigid body (kind 2): the rotation pass has work.
+    /// Some particle is a free rigid body: the rotation pass has work.
     pub any_rigid: bool,
 }
 
@@ -129,16 +138,16 @@ impl Kick {
         self.dtirot.clear();
         for i in 0..n {
             self.kind.push(if p.fixed[i] {
-                0
+                Motion::Fixed
             } else if p.rigid[i] {
-                2
+                Motion::Rigid
             } else {
-                1
+                Motion::Sphere
             });
             self.dtfm.push(dtf / p.mass[i]);
             self.dtirot.push(dtfrot / (p.radius[i] * p.radius[i] * p.mass[i]));
         }
-        self.any_rigid = self.kind.contains(&2);
+        self.any_rigid = self.kind.contains(&Motion::Rigid);
     }
 }
 
@@ -165,7 +174,7 @@ pub fn kick_drift(p: &mut Particles, k: &Kick, dt: Real, hold: &[Vec3], limit_sq
     let (bad_v, moved) = translate(p, k, dt, hold, limit_sq, true);
     let bad_w = rotate_rigid(p, k, dt, true);
     let bad = if bad_v || bad_w {
-        (0..p.len()).find(|&i| k.kind[i] != 0 && !(p.vel[i].is_finite() && p.omega[i].is_finite()))
+        (0..p.len()).find(|&i| k.kind[i] != Motion::Fixed && !(p.vel[i].is_finite() && p.omega[i].is_finite()))
     } else {
         None
     };
@@ -204,7 +213,7 @@ fn translate(p: &mut Particles, k: &Kick, dt: Real, hold: &[Vec3], limit_sq: Rea
         for a in 0..len {
             // new values in registers first: the displacement test must not re-read the store
             let nx = match kind[a] {
-                1 => {
+                Motion::Sphere => {
                     let (mut nv, mut nw) = (v[a], w[a]);
                     if kick_first {
                         nv += dtfm[a] * f[a];
@@ -217,7 +226,7 @@ fn translate(p: &mut Particles, k: &Kick, dt: Real, hold: &[Vec3], limit_sq: Rea
                     t[a] = Vec3::ZERO;
                     x[a] + dt * nv
                 }
-                2 => {
+                Motion::Rigid => {
                     // (the torque is used and cleared by the rotation pass)
                     let mut nv = v[a];
                     if kick_first {
@@ -228,7 +237,7 @@ fn translate(p: &mut Particles, k: &Kick, dt: Real, hold: &[Vec3], limit_sq: Rea
                     v[a] = nv;
                     x[a] + dt * nv
                 }
-                _ => {
+                Motion::Fixed => {
                     f[a] = Vec3::ZERO;
                     t[a] = Vec3::ZERO;
                     continue;
@@ -240,25 +249,14 @@ fn translate(p: &mut Particles, k: &Kick, dt: Real, hold: &[Vec3], limit_sq: Rea
         }
         (bad, moved)
     };
-    if par::serial(n, par::STREAM_MIN) {
-        pos.chunks_mut(CHUNK)
-            .zip(vel.chunks_mut(CHUNK))
-            .zip(omega.chunks_mut(CHUNK))
-            .zip(force.chunks_mut(CHUNK))
-            .zip(torque.chunks_mut(CHUNK))
-            .enumerate()
-            .map(drift)
-            .fold((false, false), |a, b| (a.0 | b.0, a.1 | b.1))
-    } else {
-        pos.par_chunks_mut(CHUNK)
-            .zip(vel.par_chunks_mut(CHUNK))
-            .zip(omega.par_chunks_mut(CHUNK))
-            .zip(force.par_chunks_mut(CHUNK))
-            .zip(torque.par_chunks_mut(CHUNK))
-            .enumerate()
-            .map(drift)
-            .reduce(|| (false, false), |a, b| (a.0 | b.0, a.1 | b.1))
-    }
+    par::chunked!(
+        par::serial(n, STREAM_MIN),
+        CHUNK,
+        [pos, vel, omega, force, torque],
+        drift,
+        (false, false),
+        |a: (bool, bool), b: (bool, bool)| (a.0 | b.0, a.1 | b.1)
+    )
 }
 
 /// Rigid-body rotation of [`half_kick_drift`] (`L += dtf T`, the free rotation, ω), optionally
@@ -277,7 +275,6 @@ fn rotate_rigid(p: &mut Particles, k: &Kick, dt: Real, kick_first: bool) -> bool
     } = p;
     let inertia = &inertia[..];
     let n = orient.len();
-    const RCHUNK: usize = 64;
     if !k.any_rigid {
         return false;
     }
@@ -290,7 +287,7 @@ fn rotate_rigid(p: &mut Particles, k: &Kick, dt: Real, kick_first: bool) -> bool
         let mut bad = false;
         for a in 0..q.len() {
             let i = base + a;
-            if k.kind[i] == 2 {
+            if k.kind[i] == Motion::Rigid {
                 if kick_first {
                     l[a] += dtf * t[a];
                     // where single steps would compute ω = R I⁻¹ Rᵀ L and check it: ω is
@@ -304,25 +301,14 @@ fn rotate_rigid(p: &mut Particles, k: &Kick, dt: Real, kick_first: bool) -> bool
         }
         bad
     };
-    if par::serial(n, 4 * RCHUNK) {
-        orient
-            .chunks_mut(RCHUNK)
-            .zip(angmom.chunks_mut(RCHUNK))
-            .zip(omega.chunks_mut(RCHUNK))
-            .zip(torque.chunks_mut(RCHUNK))
-            .enumerate()
-            .map(rotate)
-            .fold(false, |a, b| a | b)
-    } else {
-        orient
-            .par_chunks_mut(RCHUNK)
-            .zip(angmom.par_chunks_mut(RCHUNK))
-            .zip(omega.par_chunks_mut(RCHUNK))
-            .zip(torque.par_chunks_mut(RCHUNK))
-            .enumerate()
-            .map(rotate)
-            .reduce(|| false, |a, b| a | b)
-    }
+    par::chunked!(
+        par::serial(n, ROTATION_MIN),
+        RCHUNK,
+        [orient, angmom, omega, torque],
+        rotate,
+        false,
+        |a: bool, b: bool| a | b
+    )
 }
 
 /// Step 4 of §4.2: `v += (dtf/m) F; ω += ((dtf/0.4)/(r r m)) T` (rigid bodies: `L += dtf T`).
@@ -355,12 +341,12 @@ pub fn half_kick(p: &mut Particles, k: &Kick, dt: Real) -> Option<usize> {
         let mut bad = false;
         for a in 0..len {
             let (nv, nw) = match kind[a] {
-                1 => (v[a] + dtfm[a] * f[a], w[a] + dtirot[a] * t[a]),
-                2 => {
+                Motion::Sphere => (v[a] + dtfm[a] * f[a], w[a] + dtirot[a] * t[a]),
+                Motion::Rigid => {
                     l[a] += dtf * t[a];
                     (v[a] + dtfm[a] * f[a], angular_velocity(q[a], l[a], inr[a]))
                 }
-                _ => continue,
+                Motion::Fixed => continue,
             };
             v[a] = nv;
             w[a] = nw;
@@ -370,25 +356,18 @@ pub fn half_kick(p: &mut Particles, k: &Kick, dt: Real) -> Option<usize> {
         if !bad {
             return None;
         }
-        (0..v.len())
-            .find(|&a| kind[a] != 0 && !(v[a].is_finite() && w[a].is_finite()))
+        (0..len)
+            .find(|&a| kind[a] != Motion::Fixed && !(v[a].is_finite() && w[a].is_finite()))
             .map(|a| base + a)
     };
-    if par::serial(n, par::STREAM_MIN) {
-        vel.chunks_mut(CHUNK)
-            .zip(omega.chunks_mut(CHUNK))
-            .zip(angmom.chunks_mut(CHUNK))
-            .enumerate()
-            .filter_map(kick)
-            .min()
-    } else {
-        vel.par_chunks_mut(CHUNK)
-            .zip(omega.par_chunks_mut(CHUNK))
-            .zip(angmom.par_chunks_mut(CHUNK))
-            .enumerate()
-            .filter_map(kick)
-            .min()
-    }
+    par::chunked!(
+        par::serial(n, STREAM_MIN),
+        CHUNK,
+        [vel, omega, angmom],
+        kick,
+        None,
+        par::min_index
+    )
 }
 
 #[cfg(test)]

@@ -27,6 +27,7 @@ pub mod rng;
 pub mod shape;
 pub mod simulation;
 pub mod timestep;
+pub mod tuning;
 pub mod wall;
 
 pub use math::{Quat, Real, Vec3};

@@ -15,11 +15,40 @@ pub fn serial(len: usize, min_len: usize) -> bool {
     len <= min_len || rayon::current_num_threads() == 1
 }
 
-/// Items up to which a streaming per-particle loop (a few ns per item) stays on the calling
-/// thread: one sphere force block (`neighbor::verlet::BLOCK`), so that the integration loops go
-/// parallel exactly when the force stage does. A parallel kick wakes the second thread, which is
-/// then still awake when the force stage starts; with a serial kick it slept through it and
-/// woke too late to take the second force block (1e4 spheres, a timeline of the force blocks:
-/// one thread did both blocks in most steps). At 1e4, alternating, best of 5: two threads
-/// 0.99–1.07× with 16 384 here, 1.39× with 8192 (same bits).
-pub const STREAM_MIN: usize = crate::neighbor::verlet::BLOCK;
+/// Runs `$body(chunk index, (slice chunk, ...))` over the slices cut into chunks of `$chunk`
+/// items (nested pairs as `zip` makes them: `(((a, b), c), d)`), on the calling thread when
+/// `$serial`, else on the pool, and combines the results with the associative `$op` from
+/// `$id` in chunk order. The two forms run the same body on the same chunks, so the results
+/// are the same bits.
+macro_rules! chunked {
+    ($serial:expr, $chunk:expr, [$first:expr $(, $rest:expr)*], $body:expr, $id:expr, $op:expr) => {{
+        use rayon::prelude::*;
+        if $serial {
+            $first
+                .chunks_mut($chunk)
+                $(.zip($rest.chunks_mut($chunk)))*
+                .enumerate()
+                .map($body)
+                .fold($id, $op)
+        } else {
+            $first
+                .par_chunks_mut($chunk)
+                $(.zip($rest.par_chunks_mut($chunk)))*
+                .enumerate()
+                .map($body)
+                .reduce(|| $id, $op)
+        }
+    }};
+}
+
+pub(crate) use chunked;
+
+/// The smaller of two optional indices (`None`: no index).
+#[inline]
+pub fn min_index(a: Option<usize>, b: Option<usize>) -> Option<usize> {
+    match (a, b) {
+        (Some(x), Some(y)) => Some(x.min(y)),
+        (x, None) => x,
+        (None, y) => y,
+    }
+}

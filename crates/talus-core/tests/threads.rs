@@ -1,6 +1,6 @@
 //! One thread and several give the same bits. The scenes are large enough that every loop of
 //! the step takes its parallel form on a multi-thread pool (4 force blocks, more particles than
-//! `par::STREAM_MIN` for the integration loops), so this compares the serial
+//! `tuning::STREAM_MIN` for the integration loops), so this compares the serial
 //! and the parallel execution of every stage, with the batched sphere kernel (no rolling
 //! resistance) and with the scalar one (EPSD2).
 
@@ -138,7 +138,7 @@ fn one_and_two_threads_agree_bit_for_bit() {
         assert!(ca > 10_000, "only {ca} contacts");
         assert!(ra >= 3, "only {ra} rebuilds");
         assert!(
-            a.len() > talus_core::par::STREAM_MIN,
+            a.len() > talus_core::tuning::STREAM_MIN,
             "too few particles for the parallel loops"
         );
         assert_eq!((ra, ca), (rb, cb));

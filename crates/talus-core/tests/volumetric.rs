@@ -1339,7 +1339,7 @@ fn icosahedron_bed_gives_the_same_bits_on_one_and_two_threads() {
     println!("{total} contacts over the run, {last_a} at the end");
     let (b, idb, _, last_b) = run(2, true);
     assert!(
-        a.len() > 2 * talus_core::neighbor::verlet::MESH_BLOCK,
+        a.len() > 2 * talus_core::tuning::MESH_FORCE_BLOCK,
         "too few bodies for several blocks"
     );
     assert!(

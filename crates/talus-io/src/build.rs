@@ -89,8 +89,8 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
     })
 }
 
-/// `[simulation]`, `[domain]`, `[neighbor]`, `[contact]`: the values the builder checks, and the
-/// checks that are about the file's form (model names, end time).
+/// `[simulation]`, `[domain]`, `[neighbor]`, `[contact]`: the values the builder checks; the end
+/// time, which only the front end uses, is checked here.
 fn settings(ls: &LoadedScene, errs: &mut Vec<InputError>) -> Settings {
     let s = &ls.scene;
     let f: &Path = &ls.path;
@@ -103,27 +103,7 @@ fn settings(ls: &LoadedScene, errs: &mut Vec<InputError>) -> Settings {
             "set end_time in seconds",
         ));
     }
-    if s.contact.sphere_model != "hertz_mindlin" {
-        errs.push(InputError::new(
-            f,
-            "contact.sphere_model",
-            format!("unknown sphere model '{}'", s.contact.sphere_model),
-            "the available model is \"hertz_mindlin\"",
-        ));
-    }
-    let mesh_model = match s.contact.mesh_model.as_str() {
-        "volumetric" => MeshModel::Volumetric,
-        "volumetric_hertz" => MeshModel::VolumetricHertz,
-        other => {
-            errs.push(InputError::new(
-                f,
-                "contact.mesh_model",
-                format!("unknown mesh model '{other}'"),
-                "use \"volumetric\" or \"volumetric_hertz\"",
-            ));
-            MeshModel::Volumetric
-        }
-    };
+    let mesh_model: MeshModel = s.contact.mesh_model.into();
     Settings {
         dt: sim.dt,
         gravity: v3(sim.gravity),

@@ -12,6 +12,16 @@ use talus_core::wall::Wall;
 use talus_core::Quat;
 use talus_core::{Simulation, Vec3};
 
+/// How a run ended (`summary.json` `status`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RunStatus {
+    /// Every step ran.
+    Completed,
+    /// Stopped as unstable (exit 3).
+    Unstable,
+}
+
 /// What `summary.json` reports besides the simulation itself.
 #[derive(Clone, Debug)]
 pub struct RunInfo {
@@ -19,8 +29,8 @@ pub struct RunInfo {
     pub wall_seconds: f64,
     /// Worker threads.
     pub threads: usize,
-    /// "completed" or "unstable".
-    pub status: String,
+    /// How the run ended.
+    pub status: RunStatus,
     /// Instability message, if any.
     pub message: Option<String>,
     /// Seconds spent writing output.

@@ -121,11 +121,11 @@ pub struct InteractionSec {
 #[serde(deny_unknown_fields)]
 pub struct ContactSec {
     /// Sphere–sphere and sphere–wall model.
-    #[serde(default = "default_sphere_model")]
-    pub sphere_model: String,
-    /// Mesh model (`volumetric`, `volumetric_hertz`).
-    #[serde(default = "default_mesh_model")]
-    pub mesh_model: String,
+    #[serde(default)]
+    pub sphere_model: SphereModel,
+    /// Mesh model.
+    #[serde(default)]
+    pub mesh_model: MeshModelSec,
     /// Clamp attractive normal forces to zero (LIGGGHTS `limitForce`).
     #[serde(default)]
     pub limit_force: bool,
@@ -134,11 +134,33 @@ pub struct ContactSec {
     pub tangential_damping: bool,
 }
 
-fn default_sphere_model() -> String {
-    "hertz_mindlin".into()
+/// `contact.sphere_model`.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum SphereModel {
+    /// Hertz–Mindlin with tangential history (LIGGGHTS `hertz tangential history`).
+    #[default]
+    HertzMindlin,
 }
-fn default_mesh_model() -> String {
-    "volumetric".into()
+
+/// `contact.mesh_model`.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum MeshModelSec {
+    /// The paper's eq. 7.
+    #[default]
+    Volumetric,
+    /// The same geometry mapped to Hertz.
+    VolumetricHertz,
+}
+
+impl From<MeshModelSec> for talus_core::contact::MeshModel {
+    fn from(m: MeshModelSec) -> Self {
+        match m {
+            MeshModelSec::Volumetric => talus_core::contact::MeshModel::Volumetric,
+            MeshModelSec::VolumetricHertz => talus_core::contact::MeshModel::VolumetricHertz,
+        }
+    }
 }
 fn yes() -> bool {
     true
@@ -147,8 +169,8 @@ fn yes() -> bool {
 impl Default for ContactSec {
     fn default() -> Self {
         ContactSec {
-            sphere_model: default_sphere_model(),
-            mesh_model: default_mesh_model(),
+            sphere_model: SphereModel::HertzMindlin,
+            mesh_model: MeshModelSec::Volumetric,
             limit_force: false,
             tangential_damping: true,
         }
@@ -396,7 +418,9 @@ pub fn parse(text: &str, path: &Path, sets: &[String]) -> Result<LoadedScene, In
             .filter(|l| l.contains('|'))
             .map(str::to_string)
             .collect();
-        let hint = if what.contains("unknown field") || what.contains("unknown variant") {
+        let hint = if what.contains("unknown variant") {
+            "use one of the values listed (docs/scene.md lists every key and its values)"
+        } else if what.contains("unknown field") {
             "remove or rename the key; the keys are listed in docs/scene.md"
         } else if what.contains("missing field") {
             "add the missing key (docs/scene.md lists every key and its default)"

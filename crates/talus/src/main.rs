@@ -27,6 +27,20 @@ struct Cli {
     command: Command,
 }
 
+/// A coordinate axis.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum Axis {
+    X,
+    Y,
+    Z,
+}
+
+impl Axis {
+    fn index(self) -> usize {
+        self as usize
+    }
+}
+
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Run a scene and write its output directory.
@@ -63,8 +77,8 @@ enum Command {
         #[arg(required = true)]
         inputs: Vec<PathBuf>,
         /// Vertical axis.
-        #[arg(long, default_value = "y")]
-        axis: String,
+        #[arg(long, value_enum, default_value_t = Axis::Y)]
+        axis: Axis,
         /// Base radius for the fixed-base angle (default: from the fixed particles).
         #[arg(long)]
         base_radius: Option<f64>,
@@ -166,7 +180,7 @@ fn main() -> ExitCode {
             json,
             plot,
             labels,
-        } => repose::repose(&inputs, &axis, base_radius, json, plot.as_deref(), &labels),
+        } => repose::repose(&inputs, axis.index(), base_radius, json, plot.as_deref(), &labels),
         Command::Overlap { a, b, pose, json } => {
             let (scale, translate, rotate) = pose.parts();
             shape_cmd::overlap(&a, &b, scale, translate, rotate, json)

@@ -2,24 +2,17 @@
 
 use crate::plot::{plot_profiles, ProfileSeries};
 use std::path::{Path, PathBuf};
-use talus_core::analysis::repose::{axis_index, repose_metrics};
+use talus_core::analysis::repose::repose_metrics;
 use talus_io::state::read_heap;
 
 pub fn repose(
     inputs: &[PathBuf],
-    axis: &str,
+    ax: usize,
     base_radius: Option<f64>,
     json: bool,
     plot: Option<&Path>,
     labels: &[String],
 ) -> u8 {
-    let ax = match axis_index(axis) {
-        Ok(a) => a,
-        Err(e) => {
-            eprintln!("error: --axis: {e}\n  fix: use x, y or z");
-            return 2;
-        }
-    };
     if let Some(r) = base_radius {
         if !(r > 0.0 && r.is_finite()) {
             eprintln!("error: --base-radius {r}: must be a positive length\n  fix: give the base radius in m, e.g. --base-radius 0.3");

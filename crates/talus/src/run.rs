@@ -5,7 +5,7 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use talus_io::build::{build, Built};
-use talus_io::output::{Output, RunInfo};
+use talus_io::output::{Output, RunInfo, RunStatus};
 use talus_io::scene::{self, GroupSec, LoadedScene, ShapeSec, WallSec};
 
 fn load_and_build(scene_path: &Path, sets: &[String]) -> Result<(LoadedScene, Built), u8> {
@@ -209,9 +209,9 @@ pub fn run(
         wall_seconds: wall,
         threads: nthreads,
         status: if unstable.is_some() {
-            "unstable".into()
+            RunStatus::Unstable
         } else {
-            "completed".into()
+            RunStatus::Completed
         },
         message: unstable.as_ref().map(|u| u.reason.clone()),
         output_seconds: out_secs,

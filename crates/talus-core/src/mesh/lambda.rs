@@ -155,10 +155,9 @@ fn fractions_and_excess(mesh: &TriMesh, grid: &Grid) -> (Vec<Real>, Real, Real) 
     let local: Vec<Vec3> = mesh.vertices.par_iter().map(|v| (*v - origin) / h).collect();
     let scale = local.iter().fold(1.0, |s: Real, u| s.max(u.abs().max_element()));
 
-    const CHUNK: usize = 128;
     let per_chunk: Vec<Vec<Piece>> = mesh
         .triangles
-        .par_chunks(CHUNK)
+        .par_chunks(crate::tuning::LAMBDA_CHUNK)
         .map(|tris| {
             let mut out = Vec::new();
             let mut scratch = [[Poly::EMPTY; 3]; 3];
@@ -921,7 +920,9 @@ mod tests {
         }
     }
 
+    /// A benchmark, not a test: `cargo test --release -p talus-core rock_timing -- --ignored --nocapture`.
     #[test]
+    #[ignore = "benchmark"]
     fn rock_timing() {
         let mesh = load_stl("Rock.stl");
         let (lo, hi) = mesh.bounds();

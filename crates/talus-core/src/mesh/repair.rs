@@ -873,8 +873,10 @@ mod tests {
     }
 
     #[test]
-    fn merging_is_not_quadratic() {
-        // A finely tessellated cube: 6 faces × n² × 2 triangles, each corner repeated ~6 times.
+    fn merges_a_finely_tessellated_cube() {
+        // A finely tessellated cube: 6 faces × n² × 2 triangles, each corner repeated ~6 times
+        // (43 200 triangles: a quadratic merge would take minutes, which a benchmark, not this
+        // test, measures).
         let n = 60;
         let mut raw = Vec::new();
         for (axis, sign) in [(0, 1.0), (0, -1.0), (1, 1.0), (1, -1.0), (2, 1.0), (2, -1.0)] {
@@ -899,14 +901,12 @@ mod tests {
                 }
             }
         }
-        let start = std::time::Instant::now();
         let (m, w) = build(&raw).unwrap();
         assert!(w.is_empty(), "{w:?}");
         assert_eq!(m.triangles.len(), 12 * n * n);
         assert_eq!(m.vertices.len(), 6 * n * n + 2);
         assert!((volume(&m) - 1.0).abs() < 1e-12);
         assert_valid(&m);
-        assert!(start.elapsed().as_secs_f64() < 5.0);
     }
 
     #[test]

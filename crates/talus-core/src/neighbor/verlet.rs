@@ -10,12 +10,10 @@ use super::{CellGrid, IntMap};
 use crate::contact::History;
 use crate::geometry::convex::NO_WITNESS;
 use crate::particles::Particles;
+use crate::tuning::{FORCE_BLOCK as BLOCK, LIST_MIN, MESH_FORCE_BLOCK as MESH_BLOCK};
 use crate::wall::Wall;
 use crate::{Real, Vec3};
 use rayon::prelude::*;
-
-/// Minimum items per parallel task: below this, threads cost more than they save.
-pub const PAR_MIN: usize = 256;
 
 /// Candidate sphere pairs (i < j in storage order), their histories, and the incidence lists
 /// that gather per-pair forces into per-particle sums in a fixed order.
@@ -57,21 +55,9 @@ pub struct PairList {
     block: usize,
 }
 
-/// Most particles per block of the force stage: each block's forces are summed by one task,
-/// and pairs reaching into a later block hand their force over through their slot, added once
-/// the blocks reaching into theirs are done (see `Simulation::compute_forces`). Large enough
-/// that few pairs cross blocks (8192 against 2048: 6 % faster on one thread and 11 % on two at
-/// 1e5 spheres).
-pub const BLOCK: usize = 8192;
-
-/// Particles per block when the scene has mesh bodies: a mesh contact costs about a hundred
-/// sphere contacts, so blocks of a few dozen bodies already outweigh a task's cost (1000
-/// icosahedra: 16 blocks).
-pub const MESH_BLOCK: usize = 64;
-
-/// The force-block size for these particles. Mesh scenes: [`MESH_BLOCK`]. Sphere scenes: one
-/// block up to [`BLOCK`] particles; above, an even number of blocks of equal size, at most
-/// `BLOCK` each — so two threads get equal halves (1e5: 14 blocks of 7143, where 12 blocks of
+/// The force-block size for these particles. Mesh scenes: `tuning::MESH_FORCE_BLOCK`. Sphere
+/// scenes: one block up to `tuning::FORCE_BLOCK` particles; above, an even number of blocks of
+/// equal size, at most that each — so two threads get equal halves (1e5: 14 blocks of 7143, where 12 blocks of
 /// 8192 and one of 1696 left a thread idle for about half a block at the end of each step; 1e4:
 /// two of 5120, where 8192 + 2048 kept one thread busy four times as long as the other). It
 /// depends on the particles only, never on the thread count, so the summation order (and the
@@ -153,7 +139,7 @@ impl PairList {
         let n = p.len();
         let chunks: Vec<Vec<[u32; 2]>> = (0..n)
             .into_par_iter()
-            .with_min_len(PAR_MIN)
+            .with_min_len(LIST_MIN)
             .fold(Vec::new, |mut out, i| {
                 let xi = p.pos[i];
                 let ri = p.radius[i];

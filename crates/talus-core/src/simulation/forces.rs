@@ -418,7 +418,7 @@ impl ForceCtx<'_> {
         // time into a scratch list that stays in the first-level cache (a list as long as the
         // block's pairs streamed 8 bytes per listed pair through memory). Candidates that do not
         // fill a batch of LANES wait for the next sub-run, so the batches are those of one list.
-        const RUN: usize = 1024;
+        const RUN: usize = crate::tuning::CANDIDATE_RUN;
         let mut cand = [0u32; RUN + LANES];
         let mut m = 0;
         let npairs = ch.pairs.len();

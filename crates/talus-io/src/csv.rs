@@ -50,7 +50,6 @@ pub fn read(path: &Path) -> Result<Vec<CsvParticle>, InputError> {
 
 /// Parses particle CSV text.
 pub fn parse(text: &str, path: &Path) -> Result<Vec<CsvParticle>, InputError> {
-    let err = |line: usize, msg: String, hint: &str| InputError::new(path, format!("line {line}"), msg, hint);
     let mut lines = text
         .lines()
         .enumerate()
@@ -64,166 +63,18 @@ pub fn parse(text: &str, path: &Path) -> Result<Vec<CsvParticle>, InputError> {
             "start with a header line such as id,x,y,z",
         )
     })?;
-    let cols: Vec<String> = header.split(',').map(|c| c.trim().to_ascii_lowercase()).collect();
-    let mut index = [usize::MAX; 18];
-    for (k, c) in cols.iter().enumerate() {
-        let Some(pos) = KNOWN.iter().position(|n| n == c) else {
-            return Err(err(
-                hline,
-                format!("unknown column '{c}'"),
-                "columns are id,x,y,z and optionally vx,vy,vz,wx,wy,wz,diameter,fixed,qw,qx,qy,qz",
-            ));
-        };
-        if index[pos] != usize::MAX {
-            return Err(err(
-                hline,
-                format!("column '{c}' appears twice"),
-                "remove the duplicate column",
-            ));
-        }
-        index[pos] = k;
-    }
-    for req in ["id", "x", "y", "z"] {
-        if index[KNOWN.iter().position(|n| *n == req).unwrap_or(0)] == usize::MAX {
-            return Err(err(
-                hline,
-                format!("required column '{req}' is missing"),
-                "the header must name id,x,y,z",
-            ));
-        }
-    }
-    let col = |name: &str| index[KNOWN.iter().position(|n| *n == name).unwrap_or(0)];
-    let (ci_d, ci_r) = (col("diameter"), col("radius"));
-    if ci_d != usize::MAX && ci_r != usize::MAX {
-        return Err(err(
-            hline,
-            "both 'diameter' and 'radius' columns".into(),
-            "keep one of them",
-        ));
-    }
-    let qcols = [col("qw"), col("qx"), col("qy"), col("qz")];
-    let nq = qcols.iter().filter(|&&c| c != usize::MAX).count();
-    if nq != 0 && nq != 4 {
-        return Err(err(
-            hline,
-            "incomplete quaternion columns".into(),
-            "give all four of qw,qx,qy,qz or none",
-        ));
-    }
+    let h = Header::parse(header).map_err(|(msg, hint)| line_error(path, hline, msg, hint))?;
     let mut out = Vec::new();
     for (ln, l) in lines {
-        let fields: Vec<&str> = l.split(',').map(str::trim).collect();
-        if fields.len() != cols.len() {
-            return Err(err(
-                ln,
-                format!("{} values for {} columns", fields.len(), cols.len()),
-                "every line needs one value per header column",
-            ));
-        }
-        let num = |c: usize, name: &str| -> Result<f64, InputError> {
-            let s = fields[c];
-            let v: f64 = s.parse().map_err(|_| {
-                err(
-                    ln,
-                    format!("column '{name}': '{s}' is not a number"),
-                    "write plain numbers such as 0.0125 or 1e-3",
-                )
-            })?;
-            if !v.is_finite() {
-                return Err(err(
-                    ln,
-                    format!("column '{name}': value '{s}' is not finite"),
-                    "replace NaN/inf by a finite number",
-                ));
-            }
-            Ok(v)
-        };
-        let opt = |name: &str| -> Result<f64, InputError> {
-            let c = col(name);
-            if c == usize::MAX {
-                Ok(0.0)
-            } else {
-                num(c, name)
-            }
-        };
-        let ids = fields[col("id")];
-        let id: u64 = ids.parse().map_err(|_| {
-            err(
-                ln,
-                format!("column 'id': '{ids}' is not a non-negative integer"),
-                "ids are integers such as 1, 2, 3",
-            )
-        })?;
-        let diameter = if ci_d != usize::MAX {
-            Some(num(ci_d, "diameter")?)
-        } else if ci_r != usize::MAX {
-            Some(2.0 * num(ci_r, "radius")?)
-        } else {
-            None
-        };
-        if let Some(d) = diameter {
-            if d <= 0.0 {
-                return Err(err(
-                    ln,
-                    format!("diameter {d} is not positive"),
-                    "particle sizes must be > 0",
-                ));
-            }
-        }
-        let fixed = match col("fixed") {
-            usize::MAX => false,
-            c => match fields[c] {
-                "0" | "false" => false,
-                "1" | "true" => true,
-                s => {
-                    return Err(err(
-                        ln,
-                        format!("column 'fixed': '{s}' is not 0 or 1"),
-                        "write 0 (free) or 1 (fixed)",
-                    ))
-                }
-            },
-        };
-        let quat = if nq == 4 {
-            let q = [
-                num(qcols[0], "qw")?,
-                num(qcols[1], "qx")?,
-                num(qcols[2], "qy")?,
-                num(qcols[3], "qz")?,
-            ];
-            let n = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
-            if (n - 1.0).abs() > 1e-3 {
-                return Err(err(
-                    ln,
-                    format!("quaternion has norm {n}, not 1"),
-                    "give a unit quaternion qw,qx,qy,qz",
-                ));
-            }
-            Some([q[0] / n, q[1] / n, q[2] / n, q[3] / n])
-        } else {
-            None
-        };
-        out.push(CsvParticle {
-            id,
-            pos: [num(col("x"), "x")?, num(col("y"), "y")?, num(col("z"), "z")?],
-            vel: [opt("vx")?, opt("vy")?, opt("vz")?],
-            omega: [opt("wx")?, opt("wy")?, opt("wz")?],
-            diameter,
-            fixed,
-            quat,
-            shape: match col("shape") {
-                usize::MAX => None,
-                c => Some(fields[c].to_string()),
-            },
-            line: ln,
-        });
+        out.push(h.row(l, ln).map_err(|(msg, hint)| line_error(path, ln, msg, hint))?);
     }
     // duplicate ids within the file
     let mut ids: Vec<(u64, usize)> = out.iter().map(|p| (p.id, p.line)).collect();
     ids.sort_unstable();
     for w in ids.windows(2) {
         if w[0].0 == w[1].0 {
-            return Err(err(
+            return Err(line_error(
+                path,
                 w[1].1,
                 format!("duplicate id {} (first on line {})", w[0].0, w[0].1),
                 "every particle needs its own id",
@@ -231,6 +82,168 @@ pub fn parse(text: &str, path: &Path) -> Result<Vec<CsvParticle>, InputError> {
         }
     }
     Ok(out)
+}
+
+fn line_error(path: &Path, line: usize, msg: String, hint: &str) -> InputError {
+    InputError::new(path, format!("line {line}"), msg, hint)
+}
+
+/// A problem with one line: (what, how to fix it).
+type LineError = (String, &'static str);
+
+/// The columns of a file, by position in [`KNOWN`] (`usize::MAX`: absent).
+struct Header {
+    ncols: usize,
+    index: [usize; 18],
+    /// Columns qw, qx, qy, qz, when all four are present.
+    quat: Option<[usize; 4]>,
+}
+
+impl Header {
+    fn parse(header: &str) -> Result<Header, LineError> {
+        let cols: Vec<String> = header.split(',').map(|c| c.trim().to_ascii_lowercase()).collect();
+        let mut index = [usize::MAX; 18];
+        for (k, c) in cols.iter().enumerate() {
+            let Some(pos) = KNOWN.iter().position(|n| n == c) else {
+                return Err((
+                    format!("unknown column '{c}'"),
+                    "columns are id,x,y,z and optionally vx,vy,vz,wx,wy,wz,diameter,fixed,qw,qx,qy,qz",
+                ));
+            };
+            if index[pos] != usize::MAX {
+                return Err((format!("column '{c}' appears twice"), "remove the duplicate column"));
+            }
+            index[pos] = k;
+        }
+        let mut h = Header {
+            ncols: cols.len(),
+            index,
+            quat: None,
+        };
+        for req in ["id", "x", "y", "z"] {
+            if h.col(req) == usize::MAX {
+                return Err((
+                    format!("required column '{req}' is missing"),
+                    "the header must name id,x,y,z",
+                ));
+            }
+        }
+        if h.col("diameter") != usize::MAX && h.col("radius") != usize::MAX {
+            return Err(("both 'diameter' and 'radius' columns".into(), "keep one of them"));
+        }
+        let q = [h.col("qw"), h.col("qx"), h.col("qy"), h.col("qz")];
+        match q.iter().filter(|&&c| c != usize::MAX).count() {
+            0 => {}
+            4 => h.quat = Some(q),
+            _ => {
+                return Err((
+                    "incomplete quaternion columns".into(),
+                    "give all four of qw,qx,qy,qz or none",
+                ))
+            }
+        }
+        Ok(h)
+    }
+
+    fn col(&self, name: &str) -> usize {
+        self.index[KNOWN.iter().position(|n| *n == name).unwrap_or(0)]
+    }
+
+    /// One data line.
+    fn row(&self, l: &str, ln: usize) -> Result<CsvParticle, LineError> {
+        let fields: Vec<&str> = l.split(',').map(str::trim).collect();
+        if fields.len() != self.ncols {
+            return Err((
+                format!("{} values for {} columns", fields.len(), self.ncols),
+                "every line needs one value per header column",
+            ));
+        }
+        let num = |c: usize, name: &str| -> Result<f64, LineError> {
+            let s = fields[c];
+            let v: f64 = s.parse().map_err(|_| {
+                (
+                    format!("column '{name}': '{s}' is not a number"),
+                    "write plain numbers such as 0.0125 or 1e-3",
+                )
+            })?;
+            if !v.is_finite() {
+                return Err((
+                    format!("column '{name}': value '{s}' is not finite"),
+                    "replace NaN/inf by a finite number",
+                ));
+            }
+            Ok(v)
+        };
+        let opt = |name: &str| match self.col(name) {
+            usize::MAX => Ok(0.0),
+            c => num(c, name),
+        };
+        let ids = fields[self.col("id")];
+        let id: u64 = ids.parse().map_err(|_| {
+            (
+                format!("column 'id': '{ids}' is not a non-negative integer"),
+                "ids are integers such as 1, 2, 3",
+            )
+        })?;
+        let diameter = match (self.col("diameter"), self.col("radius")) {
+            (usize::MAX, usize::MAX) => None,
+            (usize::MAX, r) => Some(2.0 * num(r, "radius")?),
+            (d, _) => Some(num(d, "diameter")?),
+        };
+        if let Some(d) = diameter.filter(|&d| d <= 0.0) {
+            return Err((format!("diameter {d} is not positive"), "particle sizes must be > 0"));
+        }
+        let fixed = match self.col("fixed") {
+            usize::MAX => false,
+            c => match fields[c] {
+                "0" | "false" => false,
+                "1" | "true" => true,
+                s => {
+                    return Err((
+                        format!("column 'fixed': '{s}' is not 0 or 1"),
+                        "write 0 (free) or 1 (fixed)",
+                    ))
+                }
+            },
+        };
+        let quat = match self.quat {
+            None => None,
+            Some(qc) => {
+                let q = [
+                    num(qc[0], "qw")?,
+                    num(qc[1], "qx")?,
+                    num(qc[2], "qy")?,
+                    num(qc[3], "qz")?,
+                ];
+                let n = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
+                if (n - 1.0).abs() > 1e-3 {
+                    return Err((
+                        format!("quaternion has norm {n}, not 1"),
+                        "give a unit quaternion qw,qx,qy,qz",
+                    ));
+                }
+                Some([q[0] / n, q[1] / n, q[2] / n, q[3] / n])
+            }
+        };
+        Ok(CsvParticle {
+            id,
+            pos: [
+                num(self.col("x"), "x")?,
+                num(self.col("y"), "y")?,
+                num(self.col("z"), "z")?,
+            ],
+            vel: [opt("vx")?, opt("vy")?, opt("vz")?],
+            omega: [opt("wx")?, opt("wy")?, opt("wz")?],
+            diameter,
+            fixed,
+            quat,
+            shape: match self.col("shape") {
+                usize::MAX => None,
+                c => Some(fields[c].to_string()),
+            },
+            line: ln,
+        })
+    }
 }
 
 #[cfg(test)]

@@ -211,6 +211,56 @@ fn show(tok: &[u8]) -> String {
     }
 }
 
+/// The three coordinates after a `vertex` keyword (at line `vline`, in the facet that starts
+/// at `facet_line`).
+fn vertex_coordinates(toks: &mut Tokens, path: &Path, vline: usize, facet_line: usize) -> Result<Vec3, InputError> {
+    let err = |line: usize, message: String, hint: &str| InputError::new(path, format!("line {line}"), message, hint);
+    let mut xyz = [0.0f64; 3];
+    for (k, x) in xyz.iter_mut().enumerate() {
+        let Some((t, l)) = toks.next() else {
+            return Err(err(
+                toks.line,
+                format!("file ends inside the facet that starts at line {facet_line}"),
+                "the file is truncated; export it again",
+            ));
+        };
+        let s = String::from_utf8_lossy(t);
+        let lower = s.to_ascii_lowercase();
+        match s.parse::<f64>() {
+            Ok(v) if v.is_finite() => *x = v,
+            _ if lower.contains("nan") || lower.contains("inf") || lower.contains("#ind") => {
+                return Err(err(
+                    l,
+                    format!("vertex coordinate '{}' is not finite", show(t)),
+                    "the exporter wrote NaN or infinity; fix or delete this facet and export again",
+                ))
+            }
+            Ok(_) => {
+                return Err(err(
+                    l,
+                    format!("vertex coordinate '{}' is out of range", show(t)),
+                    "coordinates must be finite numbers; rescale the mesh",
+                ))
+            }
+            Err(_) if KEYWORDS.iter().any(|w| t.eq_ignore_ascii_case(w.as_bytes())) => {
+                return Err(err(
+                    vline,
+                    format!("vertex has {k} coordinates, needs 3 (found '{}' at line {l})", show(t)),
+                    "each vertex line needs three numbers, e.g. 'vertex 0.001 0 -0.002'",
+                ))
+            }
+            Err(_) => {
+                return Err(err(
+                    l,
+                    format!("vertex coordinate '{}' is not a number", show(t)),
+                    "each vertex line needs three numbers, e.g. 'vertex 0.001 0 -0.002'",
+                ))
+            }
+        }
+    }
+    Ok(Vec3::from(xyz))
+}
+
 fn parse_ascii(text: &[u8], path: &Path) -> Result<Vec<[Vec3; 3]>, InputError> {
     let err = |line: usize, message: String, hint: &str| InputError::new(path, format!("line {line}"), message, hint);
     let grammar = "ASCII STL is: solid NAME / facet normal nx ny nz / outer loop / vertex x y z (three times) / \
@@ -278,46 +328,7 @@ fn parse_ascii(text: &[u8], path: &Path) -> Result<Vec<[Vec3; 3]>, InputError> {
         let mut tri = [Vec3::ZERO; 3];
         for corner in tri.iter_mut() {
             let vline = expect(&mut toks, "vertex")?;
-            let mut xyz = [0.0f64; 3];
-            for (k, x) in xyz.iter_mut().enumerate() {
-                let Some((t, l)) = toks.next() else {
-                    return Err(truncated(toks.line));
-                };
-                let s = String::from_utf8_lossy(t);
-                let lower = s.to_ascii_lowercase();
-                match s.parse::<f64>() {
-                    Ok(v) if v.is_finite() => *x = v,
-                    _ if lower.contains("nan") || lower.contains("inf") || lower.contains("#ind") => {
-                        return Err(err(
-                            l,
-                            format!("vertex coordinate '{}' is not finite", show(t)),
-                            "the exporter wrote NaN or infinity; fix or delete this facet and export again",
-                        ))
-                    }
-                    Ok(_) => {
-                        return Err(err(
-                            l,
-                            format!("vertex coordinate '{}' is out of range", show(t)),
-                            "coordinates must be finite numbers; rescale the mesh",
-                        ))
-                    }
-                    Err(_) if KEYWORDS.iter().any(|w| t.eq_ignore_ascii_case(w.as_bytes())) => {
-                        return Err(err(
-                            vline,
-                            format!("vertex has {k} coordinates, needs 3 (found '{}' at line {l})", show(t)),
-                            "each vertex line needs three numbers, e.g. 'vertex 0.001 0 -0.002'",
-                        ))
-                    }
-                    Err(_) => {
-                        return Err(err(
-                            l,
-                            format!("vertex coordinate '{}' is not a number", show(t)),
-                            "each vertex line needs three numbers, e.g. 'vertex 0.001 0 -0.002'",
-                        ))
-                    }
-                }
-            }
-            *corner = Vec3::from(xyz);
+            *corner = vertex_coordinates(&mut toks, path, vline, facet_line)?;
         }
         match toks.next() {
             Some((t, _)) if t.eq_ignore_ascii_case(b"endloop") => {}

@@ -4,6 +4,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+use talus_core::Simulation;
 use talus_io::build::{build, Built};
 use talus_io::output::{Output, RunInfo, RunStatus};
 use talus_io::scene::{self, GroupSec, LoadedScene, ShapeSec, WallSec};
@@ -142,56 +143,23 @@ pub fn run(
     } else {
         ProgressBar::hidden()
     };
-    let result = pool.install(|| {
-        let sim = &mut b.sim;
-        let mut out_secs = 0.0;
-        sim.setup();
-        let t_out = Instant::now();
-        output.snapshot(sim)?;
-        output.trace(sim)?;
-        out_secs += t_out.elapsed().as_secs_f64();
-        let t0 = Instant::now();
-        let mut last_draw = Instant::now();
-        let mut last_step = 0u64;
-        // steps run in batches up to the next output (snapshot, trace, end), at most BATCH
-        // long so that the progress bar moves; within a batch the kicks are fused
-        // (Simulation::advance: the same bits as single steps)
-        const BATCH: u64 = 200;
-        let trace_every = trace.map(|t| t.1).unwrap_or(u64::MAX);
-        let next_multiple = |s: u64, every: u64| (s / every + 1).saturating_mul(every);
-        while sim.step < nsteps {
-            let until = nsteps
-                .min(next_multiple(sim.step, every_steps))
-                .min(next_multiple(sim.step, trace_every))
-                .min(sim.step + BATCH);
-            sim.advance(until - sim.step);
-            if sim.instability().is_some() {
-                break;
-            }
-            let to = Instant::now();
-            output.trace(sim)?;
-            if sim.step % every_steps == 0 || sim.step == nsteps {
-                output.snapshot(sim)?;
-            }
-            out_secs += to.elapsed().as_secs_f64();
-            if show && last_draw.elapsed().as_millis() > 200 {
-                let rate = (sim.step - last_step) as f64 / last_draw.elapsed().as_secs_f64();
-                bar.set_position(sim.step);
-                bar.set_message(format!(
-                    "{:.4} s, {:.0} steps/s, {} particles, {} contacts",
-                    sim.time(),
-                    rate,
-                    sim.particles().len(),
-                    sim.stats().contacts
-                ));
-                last_draw = Instant::now();
-                last_step = sim.step;
-            }
-        }
-        let wall = t0.elapsed().as_secs_f64() - out_secs;
-        Ok::<(f64, f64), std::io::Error>((wall, out_secs))
-    });
+    let trace_every = trace.map(|t| t.1).unwrap_or(u64::MAX);
+    let result = pool.install(|| time_loop(&mut b.sim, &mut output, nsteps, every_steps, trace_every, &bar, show));
     bar.finish_and_clear();
+    finish(&b, &mut output, result, nthreads, quiet, dt, &out_dir)
+}
+
+/// After the time loop: the last snapshot of an unstable run, summary.json, the closing
+/// message; returns the exit code.
+fn finish(
+    b: &Built,
+    output: &mut Output,
+    result: std::io::Result<(f64, f64)>,
+    nthreads: usize,
+    quiet: bool,
+    dt: f64,
+    out_dir: &Path,
+) -> u8 {
     let (wall, out_secs) = match result {
         Ok(x) => x,
         Err(e) => {
@@ -244,4 +212,61 @@ pub fn run(
         );
     }
     0
+}
+
+/// The time loop: steps in batches up to the next output (snapshot, trace, end), at most
+/// `BATCH` long so that the progress bar moves; within a batch the kicks are fused
+/// (`Simulation::advance`: the same bits as single steps). Returns (loop seconds without
+/// output, output seconds).
+fn time_loop(
+    sim: &mut Simulation,
+    output: &mut Output,
+    nsteps: u64,
+    every_steps: u64,
+    trace_every: u64,
+    bar: &ProgressBar,
+    show: bool,
+) -> std::io::Result<(f64, f64)> {
+    const BATCH: u64 = 200;
+    let mut out_secs = 0.0;
+    sim.setup();
+    let t_out = Instant::now();
+    output.snapshot(sim)?;
+    output.trace(sim)?;
+    out_secs += t_out.elapsed().as_secs_f64();
+    let t0 = Instant::now();
+    let mut last_draw = Instant::now();
+    let mut last_step = 0u64;
+    let next_multiple = |s: u64, every: u64| (s / every + 1).saturating_mul(every);
+    while sim.step < nsteps {
+        let until = nsteps
+            .min(next_multiple(sim.step, every_steps))
+            .min(next_multiple(sim.step, trace_every))
+            .min(sim.step + BATCH);
+        sim.advance(until - sim.step);
+        if sim.instability().is_some() {
+            break;
+        }
+        let to = Instant::now();
+        output.trace(sim)?;
+        if sim.step % every_steps == 0 || sim.step == nsteps {
+            output.snapshot(sim)?;
+        }
+        out_secs += to.elapsed().as_secs_f64();
+        if show && last_draw.elapsed().as_millis() > 200 {
+            let rate = (sim.step - last_step) as f64 / last_draw.elapsed().as_secs_f64();
+            bar.set_position(sim.step);
+            bar.set_message(format!(
+                "{:.4} s, {:.0} steps/s, {} particles, {} contacts",
+                sim.time(),
+                rate,
+                sim.particles().len(),
+                sim.stats().contacts
+            ));
+            last_draw = Instant::now();
+            last_step = sim.step;
+        }
+    }
+    let wall = t0.elapsed().as_secs_f64() - out_secs;
+    Ok((wall, out_secs))
 }

@@ -46,6 +46,10 @@ impl Region {
     }
 }
 
+/// The largest solid fraction a pack may ask for; random sequential addition jams near 0.38,
+/// so a request above this is refused up front.
+pub const MAX_PACK_FRACTION: Real = 0.5;
+
 /// Placement failed: the region is too small or too full.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PackError {
@@ -124,8 +128,23 @@ pub fn pack(
             })
         }
     };
+    // random sequential addition jams near a solid fraction of 0.38: a count far beyond that
+    // cannot be placed, and is refused before anything is allocated for it
+    let volume = region.volume();
+    let asked = count as Real * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3) / volume;
+    if asked.is_nan() || asked > MAX_PACK_FRACTION {
+        return Err(fail(
+            0,
+            format!(
+                "{count} particles of diameter {} would fill {:.3} of the region's volume {volume:.3e} m3; \
+                 random placement jams near 0.38",
+                2.0 * radius,
+                asked
+            ),
+        ));
+    }
     let mut rng = Rng::new(seed);
-    let mut out = Vec::with_capacity(count);
+    let mut out = Vec::with_capacity(count.min(1 << 16));
     // give up after this many failed tries in a row (random sequential addition jams near a
     // solid fraction of 0.38)
     let max_tries = 200_000u64;
@@ -212,8 +231,14 @@ mod tests {
             assert!(p.distance(Vec3::splat(0.05)) >= 0.035);
             assert!(wall.signed_distance(*p) >= 0.005);
         }
+        // beyond jamming (0.38) but below the up-front limit: placement runs and gives up
+        let err = pack(&reg, 900, 0.005, 3, &[], &[]).unwrap_err();
+        assert!(err.placed > 0 && err.placed < 900, "{err:?}");
+        // far beyond: refused before anything is placed or allocated
         let err = pack(&reg, 100_000, 0.005, 3, &[], &[]).unwrap_err();
-        assert!(err.placed > 0 && err.placed < 100_000);
+        assert!(err.placed == 0 && err.reason.contains("jams"), "{err:?}");
+        let err = pack(&reg, usize::MAX, 0.005, 3, &[], &[]).unwrap_err();
+        assert_eq!(err.placed, 0);
         assert!(pack(&reg, 1, 0.2, 3, &[], &[]).is_err());
     }
 }

@@ -1,6 +1,6 @@
 //! Checks of the assembled scene: what no single part can tell.
 
-use super::{BuildError, SceneBuilder, MESH_WALL_TOLERANCE, OVERLAP_TOLERANCE, RAYLEIGH_WARN};
+use super::{BuildError, SceneBuilder, MESH_WALL_TOLERANCE, OVERLAP_TOLERANCE, RAYLEIGH_MAX, RAYLEIGH_WARN};
 use crate::shape::Shape;
 use crate::simulation::runtime::Resolved;
 use crate::simulation::Simulation;
@@ -120,10 +120,11 @@ pub fn placement(b: &SceneBuilder, parts: &[Part], groups: &[usize]) -> Vec<Buil
     e
 }
 
-/// Particle pairs overlapping by more than 1 % of the smaller radius (the first ten, then a
-/// count).
+/// Particle pairs overlapping by more than 1 % of the smaller radius: the first ten by id,
+/// then how many more (the search stops at [`MAX_OVERLAPS_LISTED`], so that a scene of
+/// coincident particles costs neither quadratic time nor memory).
 pub fn overlaps(sim: &Simulation) -> Vec<BuildError> {
-    let overlaps = sim.initial_overlaps(OVERLAP_TOLERANCE);
+    let overlaps = sim.initial_overlaps_up_to(OVERLAP_TOLERANCE, MAX_OVERLAPS_LISTED);
     let mut e: Vec<BuildError> = overlaps
         .iter()
         .take(10)
@@ -136,14 +137,22 @@ pub fn overlaps(sim: &Simulation) -> Vec<BuildError> {
         })
         .collect();
     if overlaps.len() > 10 {
+        let more = if overlaps.len() >= MAX_OVERLAPS_LISTED {
+            "at least "
+        } else {
+            ""
+        };
         e.push(BuildError::new(
             "particles",
-            format!("... and {} more overlapping pairs", overlaps.len() - 10),
+            format!("... and {more}{} more overlapping pairs", overlaps.len() - 10),
             "",
         ));
     }
     e
 }
+
+/// Overlapping pairs searched for at most.
+pub const MAX_OVERLAPS_LISTED: usize = 1000;
 
 /// The time step against the Rayleigh time of the most restrictive particle (an error above
 /// it, a warning above 20 % of it) and, for mesh particles, against the stiffest contact the
@@ -151,25 +160,41 @@ pub fn overlaps(sim: &Simulation) -> Vec<BuildError> {
 pub fn time_step(sim: &Simulation, errs: &mut Vec<BuildError>, warnings: &mut Vec<String>) -> Real {
     let dt = sim.config().dt;
     let p = sim.particles();
-    let mut t_r = Real::INFINITY;
+    let (mut t_r, mut t_r_sphere) = (Real::INFINITY, Real::INFINITY);
     for i in 0..p.len() {
         let m = &sim.materials()[p.material[i] as usize];
         let r = match &sim.shapes()[p.shape[i] as usize] {
             Shape::Mesh(m) => m.equivalent_radius(),
             Shape::Sphere { .. } => p.radius[i],
         };
-        t_r = t_r.min(rayleigh_time(r, m.density, m.youngs_modulus, m.poisson_ratio));
+        let t = rayleigh_time(r, m.density, m.youngs_modulus, m.poisson_ratio);
+        t_r = t_r.min(t);
+        if !p.rigid[i] {
+            t_r_sphere = t_r_sphere.min(t);
+        }
     }
-    if dt > t_r {
+    // Sphere contacts (Hertz) need dt below RAYLEIGH_MAX of the Rayleigh time; mesh contacts,
+    // whose stiffness the volumetric law sets, below the Rayleigh time itself (the mesh contact
+    // time below guides further). A lone particle without walls never touches anything.
+    let contacts_possible = p.len() > 1 || !sim.walls().is_empty();
+    let (limit, t_lim) = if dt > RAYLEIGH_MAX * t_r_sphere {
+        (RAYLEIGH_MAX, t_r_sphere)
+    } else {
+        (1.0, t_r)
+    };
+    if dt > limit * t_lim && contacts_possible {
         errs.push(BuildError::new(
             "simulation.dt",
             format!(
-                "dt = {:e} s is {:.0} % of the Rayleigh time {:.3e} s of the smallest, softest particle: the run would be unstable",
+                "dt = {:e} s is {:.0} % of the Rayleigh time {:.3e} s of the smallest, softest particle: above \
+                 {:.0} % contacts are not resolved (rebounds come out faster than impacts) and the run would be \
+                 unstable",
                 dt,
-                100.0 * dt / t_r,
-                t_r
+                100.0 * dt / t_lim,
+                t_lim,
+                100.0 * limit
             ),
-            format!("use dt <= {:.2e} s (20 % of the Rayleigh time)", RAYLEIGH_WARN * t_r),
+            format!("use dt <= {:.2e} s (20 % of the Rayleigh time)", RAYLEIGH_WARN * t_lim),
         ));
     } else if dt > RAYLEIGH_WARN * t_r {
         warnings.push(format!(
@@ -224,4 +249,80 @@ fn mesh_contact_time(sim: &Simulation) -> Real {
         }
     }
     t_mesh
+}
+
+/// Particles farther apart than this many largest diameters are refused (a coordinate typo such
+/// as 1e20 for 1e-2 would otherwise leave one cell grid cell holding all other particles).
+pub const MAX_EXTENT_DIAMETERS: Real = 1e6;
+
+/// The particles' bounding box against [`MAX_EXTENT_DIAMETERS`]: names the particle that lies
+/// farthest from the others' median position.
+pub fn extent(parts: &[Part]) -> Vec<BuildError> {
+    if parts.len() < 2 {
+        return Vec::new();
+    }
+    let dmax = parts.iter().map(|p| 2.0 * p.0.radius).fold(0.0, Real::max);
+    let (mut lo, mut hi) = (parts[0].0.pos, parts[0].0.pos);
+    for p in parts {
+        lo = lo.min(p.0.pos);
+        hi = hi.max(p.0.pos);
+    }
+    let ext = (hi - lo).max_element();
+    if ext <= MAX_EXTENT_DIAMETERS * dmax {
+        return Vec::new();
+    }
+    let median = |k: usize| {
+        let mut v: Vec<Real> = parts.iter().map(|p| p.0.pos[k]).collect();
+        v.sort_by(Real::total_cmp);
+        v[v.len() / 2]
+    };
+    let m = crate::Vec3::new(median(0), median(1), median(2));
+    let far = parts
+        .iter()
+        .max_by(|a, b| (a.0.pos - m).length().total_cmp(&(b.0.pos - m).length()))
+        .map(|p| &p.0)
+        .expect("two or more particles");
+    vec![BuildError::new(
+        "particles",
+        format!(
+            "particle {} at {:?} lies {:.3e} m from the others (median position {:?}): the particles span \
+             more than {:.0e} largest diameters",
+            far.id,
+            far.pos.to_array(),
+            (far.pos - m).length(),
+            m.to_array(),
+            MAX_EXTENT_DIAMETERS
+        ),
+        "check its coordinates for a typo (units, exponent)",
+    )]
+}
+
+/// Remarks on settings that do not apply to the particles of the scene.
+pub fn unused_settings(b: &SceneBuilder, parts: &[Part]) -> Vec<String> {
+    let mut w = Vec::new();
+    let mesh_mats: HashSet<u32> = parts.iter().filter(|p| p.1.is_some()).map(|p| p.0.material).collect();
+    let rolling = |a: u32, c: u32| {
+        let k = (a.min(c), a.max(c));
+        b.interactions
+            .get(&k)
+            .map(|x| x.1.rolling_friction)
+            .or(b.default.map(|d| d.rolling_friction))
+            .unwrap_or(0.0)
+    };
+    let wall_mats: HashSet<u32> = b.walls.iter().map(|w| w.material()).collect();
+    let all: HashSet<u32> = parts.iter().map(|p| p.0.material).chain(wall_mats).collect();
+    let mut seen = HashSet::new();
+    for &a in &mesh_mats {
+        for &c in &all {
+            if rolling(a, c) > 0.0 && seen.insert((a.min(c), a.max(c))) {
+                w.push(format!(
+                    "rolling_friction of the pair ({}, {}) is ignored for mesh particles: the rolling resistance \
+                     model (EPSD2) is for spheres; a mesh particle's resistance to rolling comes from its shape",
+                    b.materials[a as usize].name, b.materials[c as usize].name
+                ));
+            }
+        }
+    }
+    w.sort();
+    w
 }

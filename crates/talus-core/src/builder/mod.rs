@@ -52,6 +52,9 @@ pub const OVERLAP_TOLERANCE: Real = 0.01;
 pub const MESH_WALL_TOLERANCE: Real = 0.1;
 /// A time step above this fraction of the Rayleigh time draws a warning.
 pub const RAYLEIGH_WARN: Real = 0.2;
+/// A time step above this fraction of the Rayleigh time is refused: sphere contacts are then
+/// resolved by too few steps (a sphere with e = 0.5 can rebound faster than it arrived).
+pub const RAYLEIGH_MAX: Real = 0.5;
 
 /// One problem with a scene part.
 #[derive(Clone, Debug, PartialEq)]
@@ -363,7 +366,12 @@ impl SceneBuilder {
             runtime::push(&mut particles, init, *rigid);
         }
         let mut errs = checks::shapes_supported(&self, &parts);
+        let far = checks::extent(&parts);
+        let spread_out = far.is_empty();
+        errs.extend(far);
         errs.extend(checks::placement(&self, &parts, &groups));
+        let unused = checks::unused_settings(&self, &parts);
+        self.warnings.extend(unused);
         let s = &self.settings;
         let dmax = parts.iter().map(|p| 2.0 * p.0.radius).fold(0.0, Real::max);
         let skin = s.skin.unwrap_or(if dmax > 0.0 { 0.15 * dmax } else { 1e-3 });
@@ -389,7 +397,9 @@ impl SceneBuilder {
         });
         let sim = Simulation::new(config, self.materials.clone(), table, particles, self.walls.clone())
             .with_shapes(self.shapes.clone());
-        errs.extend(checks::overlaps(&sim));
+        if spread_out {
+            errs.extend(checks::overlaps(&sim));
+        }
         let t_r = checks::time_step(&sim, &mut errs, &mut self.warnings);
         if parts.is_empty() {
             self.warnings.push("the scene has no particles".into());
@@ -436,13 +446,26 @@ impl SceneBuilder {
                 }
             }
         }
-        let mut next_id = parts.iter().map(|p| p.0.id).max().map_or(1, |m| m + 1);
+        // pack ids continue after the largest given id; they must not wrap around
+        let mut next_id = parts.iter().map(|p| p.0.id).max().map_or(Some(1), |m| m.checked_add(1));
         for (g, (name, group)) in self.groups.iter().enumerate() {
             let Group::Pack(spec) = group else { continue };
-            match pack_group(spec, &self.shapes, &self.walls, &parts, next_id) {
+            let Some(first) = next_id.filter(|&f| f.checked_add(spec.count as u64).is_some()) else {
+                self.errors.push(BuildError::new(
+                    format!("particles.{name}"),
+                    format!(
+                        "no ids left for {} packed particles: the ids of other groups reach {}",
+                        spec.count,
+                        parts.iter().map(|p| p.0.id).max().unwrap_or(0)
+                    ),
+                    "give the particles of file groups smaller ids",
+                ));
+                continue;
+            };
+            match pack_group(spec, &self.shapes, &self.walls, &parts, first) {
                 Ok(specs) => {
+                    next_id = first.checked_add(specs.len() as u64);
                     for s in specs {
-                        next_id += 1;
                         match runtime::resolve(&s, &self.shapes, &self.materials) {
                             Ok(r) => {
                                 parts.push(r);

@@ -104,10 +104,10 @@ pub fn pack(group: &str, p: &PackSpec) -> Vec<BuildError> {
     let key = format!("particles.{group}.region");
     match &p.region {
         Region::Box { min, max } => {
-            if !(min.is_finite() && max.is_finite() && min.cmplt(*max).all()) {
+            if !(min.is_finite() && max.is_finite() && min.cmplt(*max).all() && (*max - *min).is_finite()) {
                 e.push(BuildError::new(
                     key,
-                    "box min must be below max on every axis",
+                    "box min must be below max on every axis, with a finite extent",
                     "give finite min and max corners",
                 ));
             }
@@ -118,10 +118,17 @@ pub fn pack(group: &str, p: &PackSpec) -> Vec<BuildError> {
             radius,
             height,
         } => {
-            if !(base.is_finite() && axis.is_finite() && axis.length() > 0.0 && *radius > 0.0 && *height > 0.0) {
+            let finite = radius.is_finite() && height.is_finite() && (base + *axis * *height).is_finite();
+            if !(base.is_finite()
+                && axis.is_finite()
+                && axis.length() > 0.0
+                && *radius > 0.0
+                && *height > 0.0
+                && finite)
+            {
                 e.push(BuildError::new(
                     key,
-                    "the cylinder needs a finite base, a non-zero axis and positive radius and height",
+                    "the cylinder needs a finite base, a non-zero axis and positive, finite radius and height",
                     "e.g. { cylinder = { base = [0, 0, 0], axis = [0, 1, 0], radius = 0.1, height = 0.5 } }",
                 ));
             }

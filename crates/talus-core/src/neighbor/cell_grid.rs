@@ -38,16 +38,18 @@ impl CellGrid {
         let max_cells = (4 * n).max(64) as f64;
         let mut cell = min_cell.max(1e-300);
         let dims = loop {
-            let d = [
-                (extent.x / cell).floor() as usize + 1,
-                (extent.y / cell).floor() as usize + 1,
-                (extent.z / cell).floor() as usize + 1,
-            ];
+            // counted in floating point and clamped before the conversion, so that a far-flung
+            // particle (or an infinite extent) cannot overflow the count
+            let along = |e: Real| (e / cell).floor().clamp(0.0, max_cells) as usize + 1;
+            let d = [along(extent.x), along(extent.y), along(extent.z)];
             let total = d[0] as f64 * d[1] as f64 * d[2] as f64;
             if total <= max_cells {
                 break d;
             }
             cell *= (total / max_cells).cbrt() * 1.01;
+            if !cell.is_finite() {
+                break [1, 1, 1];
+            }
         };
         self.origin = lo;
         self.cell = cell;

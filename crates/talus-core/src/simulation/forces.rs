@@ -98,6 +98,16 @@ impl Simulation {
                     pacc.worst
                 ),
             );
+        } else if wacc.worst > RUNAWAY_OVERLAP {
+            let [i, w] = self.nb.walls.entries[wacc.worst_k];
+            self.flag(
+                vec![self.particles.id[i as usize]],
+                format!(
+                    "runaway overlap: {:.3} of the radius into wall {w} (the time step is too large, or the \
+                     particle is driven through the wall)",
+                    wacc.worst
+                ),
+            );
         }
     }
 }
@@ -387,7 +397,7 @@ impl ForceCtx<'_> {
                     wall_active[a] = true;
                     force[i - base] += f;
                     torque[i - base] += t;
-                    wacc.add(delta, 0.0, w0 + a);
+                    wacc.add(delta, delta / self.p.radius[i], w0 + a);
                 }
                 None => wall_active[a] = false,
             }

@@ -20,6 +20,7 @@
 //! ([`state`]: `state()` / `restore()`).
 
 mod forces;
+pub mod monitor;
 mod neighbors;
 pub mod runtime;
 pub mod state;
@@ -167,6 +168,8 @@ pub struct Simulation {
     external: bool,
     /// Storage index by id, built on demand after each reordering.
     index: Option<IntMap<u64, u32>>,
+    /// What the run-time checks compare with.
+    monitor: monitor::Monitor,
     gravity_acc: Vec3,
 }
 
@@ -213,6 +216,7 @@ impl Simulation {
             to_remove: Vec::new(),
             external,
             index: None,
+            monitor: monitor::Monitor::default(),
             gravity_acc,
         }
     }
@@ -282,6 +286,7 @@ impl Simulation {
         self.choose_kernels();
         self.rebuild(false);
         self.compute_forces(false);
+        self.arm_monitor();
     }
 
     /// One time step (§4.2).
@@ -311,6 +316,7 @@ impl Simulation {
             // stage 2: neighbours
             if moved {
                 self.rebuild(true);
+                self.check_run();
             }
             let t2 = Instant::now();
             // stage 3: contact and body forces

@@ -33,6 +33,15 @@ impl Simulation {
             let key = &nb.grid.cell_of;
             order.sort_by_key(|&i| (key[i], i));
         }
+        if order.len() != n {
+            // the energy budget loses what the removed particles carried
+            let mut kept = vec![false; n];
+            for &i in &order {
+                kept[i] = true;
+            }
+            let gone = (0..n).filter(|&i| !kept[i]);
+            self.monitor.budget -= super::monitor::mechanical_energy(&self.particles, self.gravity_acc, gone);
+        }
         if order.len() != n || order.iter().enumerate().any(|(k, &i)| k != i) {
             self.particles.permute(&order);
             self.index = None;
@@ -48,17 +57,27 @@ impl Simulation {
     }
 
     /// Pairs of particles that overlap by more than `tolerance` times the smaller radius,
-    /// as (id, id, overlap [m]); pairs of two fixed particles are ignored. For input checks.
+    /// as (id, id, overlap [m]), sorted by id; pairs of two fixed particles are ignored. For
+    /// input checks.
     pub fn initial_overlaps(&self, tolerance: Real) -> Vec<(u64, u64, Real)> {
+        self.initial_overlaps_up_to(tolerance, usize::MAX)
+    }
+
+    /// [`initial_overlaps`](Self::initial_overlaps), stopping once `limit` pairs are found (in
+    /// storage order; the ones returned are then sorted by id).
+    pub fn initial_overlaps_up_to(&self, tolerance: Real, limit: usize) -> Vec<(u64, u64, Real)> {
         let p = &self.particles;
         let rmax = p.radius.iter().copied().fold(0.0, Real::max);
         let mut grid = CellGrid::default();
         grid.build(&p.pos, 2.0 * rmax);
         let mut out = Vec::new();
         for i in 0..p.len() {
+            if out.len() >= limit {
+                break;
+            }
             grid.for_each_near(grid.cell_of[i], |j| {
                 let j = j as usize;
-                if j <= i || (p.fixed[i] && p.fixed[j]) || p.rigid[i] || p.rigid[j] {
+                if j <= i || out.len() >= limit || (p.fixed[i] && p.fixed[j]) || p.rigid[i] || p.rigid[j] {
                     return;
                 }
                 let d = p.radius[i] + p.radius[j] - p.pos[i].distance(p.pos[j]);

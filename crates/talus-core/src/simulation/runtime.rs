@@ -164,12 +164,15 @@ impl Simulation {
             }
             ready.push(r);
         }
+        let first = self.particles.len();
         for (init, rigid) in &ready {
             push(&mut self.particles, init, *rigid);
             if let Some(map) = &mut self.index {
                 map.insert(init.id, (self.particles.len() - 1) as u32);
             }
         }
+        let n = self.particles.len();
+        self.monitor.budget += super::monitor::mechanical_energy(&self.particles, self.gravity_acc, first..n);
         self.stale |= self.initialized && !ready.is_empty();
         Ok(())
     }
@@ -207,6 +210,8 @@ impl Simulation {
         p.ext_force[i] = force;
         p.ext_torque[i] = torque;
         self.external |= force != Vec3::ZERO || torque != Vec3::ZERO;
+        // the energy check cannot tell the loads' work from a numerical gain
+        self.monitor.armed &= !self.external;
         Ok(())
     }
 

@@ -78,6 +78,8 @@ pub struct SimState {
     pub pending_removal: Vec<u64>,
     /// Particles were added or removed since the last step.
     pub stale: bool,
+    /// What the run-time checks compare with.
+    pub monitor: super::monitor::Monitor,
 }
 
 /// Why a state does not fit this simulation.
@@ -141,6 +143,7 @@ impl Simulation {
             neighbors,
             pending_removal: self.to_remove.clone(),
             stale: self.stale,
+            monitor: self.monitor,
         }
     }
 
@@ -233,6 +236,7 @@ impl Simulation {
         self.instability = s.instability.clone();
         self.to_remove = s.pending_removal.clone();
         self.stale = s.stale;
+        self.monitor = s.monitor;
         self.index = None;
         self.external = p.ext_force.iter().chain(&p.ext_torque).any(|f| *f != Vec3::ZERO);
         self.initialized = lists.is_some();

@@ -13,7 +13,7 @@
 
 use crate::contact::volumetric::{self, BodyState};
 use crate::contact::{hertz_mindlin, ContactOptions, History, PairForce};
-use crate::geometry::convex::ConvexPolyhedron;
+use crate::geometry::convex::{ClipScratch, ConvexPolyhedron};
 use crate::geometry::{mesh_mesh, mesh_plane, sphere_plane, sphere_sphere};
 use crate::integrate;
 use crate::material::{Material, PairTable};
@@ -118,6 +118,8 @@ pub struct Simulation {
     x_hold: Vec<Vec3>,
     saved: SavedHistory,
     pair_buf: Vec<PairForce>,
+    /// Clipping scratch space, one per force block (mesh contacts).
+    clip: Vec<ClipScratch>,
     lanes: bool,
     last_sort: u64,
     kick: integrate::Kick,
@@ -163,6 +165,7 @@ impl Simulation {
             x_hold: Vec::new(),
             saved: SavedHistory::default(),
             pair_buf: Vec::new(),
+            clip: Vec::new(),
             lanes: false,
             last_sort: 0,
             kick: integrate::Kick::default(),
@@ -319,6 +322,7 @@ impl Simulation {
         let wl = &mut self.wall_list;
         let n = force.len();
         self.pair_buf.resize(pl.pairs.len(), PairForce::default());
+        self.clip.resize_with(n.div_ceil(pl.block()), ClipScratch::default);
         let lists = Lists {
             pairs: &pl.pairs,
             cut_sq: &pl.cut_sq,
@@ -341,6 +345,7 @@ impl Simulation {
             slot: &mut self.pair_buf,
             wall_hist: &mut wl.hist,
             wall_active: &mut wl.active,
+            clip: &mut self.clip,
         };
         let block = lists.block;
         let nb = n.div_ceil(block);
@@ -471,6 +476,8 @@ struct BlockData<'a> {
     slot: &'a mut [PairForce],
     wall_hist: &'a mut [History],
     wall_active: &'a mut [bool],
+    /// One per block.
+    clip: &'a mut [ClipScratch],
 }
 
 impl<'a> BlockData<'a> {
@@ -487,12 +494,13 @@ impl<'a> BlockData<'a> {
             slot: self.slot,
             wall_hist: self.wall_hist,
             wall_active: self.wall_active,
+            clip: self.clip,
         }
     }
 
-    /// Splits after `np` particles, `nk` pairs and `nw` wall entries (the halves borrow `self`,
-    /// which is whole again when they are gone).
-    fn split(&mut self, np: usize, nk: usize, nw: usize) -> (BlockData<'_>, BlockData<'_>) {
+    /// Splits after `np` particles, `nk` pairs, `nw` wall entries and `nb` blocks (the halves
+    /// borrow `self`, which is whole again when they are gone).
+    fn split(&mut self, np: usize, nk: usize, nw: usize, nb: usize) -> (BlockData<'_>, BlockData<'_>) {
         let (f0, f1) = self.force.split_at_mut(np);
         let (t0, t1) = self.torque.split_at_mut(np);
         let (h0, h1) = self.shear.split_at_mut(nk);
@@ -503,6 +511,7 @@ impl<'a> BlockData<'a> {
         let (s0, s1) = self.slot.split_at_mut(nk);
         let (wh0, wh1) = self.wall_hist.split_at_mut(nw);
         let (wa0, wa1) = self.wall_active.split_at_mut(nw);
+        let (c0, c1) = self.clip.split_at_mut(nb);
         (
             BlockData {
                 force: f0,
@@ -515,6 +524,7 @@ impl<'a> BlockData<'a> {
                 slot: s0,
                 wall_hist: wh0,
                 wall_active: wa0,
+                clip: c0,
             },
             BlockData {
                 force: f1,
@@ -527,6 +537,7 @@ impl<'a> BlockData<'a> {
                 slot: s1,
                 wall_hist: wh1,
                 wall_active: wa1,
+                clip: c1,
             },
         )
     }
@@ -557,6 +568,7 @@ struct PairChunk<'a> {
     witness: &'a mut [u32],
     touched: &'a mut [bool],
     active: &'a mut [bool],
+    clip: &'a mut ClipScratch,
 }
 
 impl ForceCtx<'_> {
@@ -576,7 +588,7 @@ impl ForceCtx<'_> {
         let nk = (l.block_start[mid] - l.block_start[b0]) as usize;
         let nw = (l.wall_start[mid * l.block] - l.wall_start[b0 * l.block]) as usize;
         let (a, b) = {
-            let (mut lo, mut hi) = d.split(np, nk, nw);
+            let (mut lo, mut hi) = d.split(np, nk, nw, mid - b0);
             if parallel {
                 rayon::join(
                     || self.blocks(b0, mid, &mut lo, l, true),
@@ -632,6 +644,7 @@ impl ForceCtx<'_> {
             slot,
             wall_hist,
             wall_active,
+            clip,
         } = d;
         let chunk = PairChunk {
             base: k0,
@@ -642,6 +655,7 @@ impl ForceCtx<'_> {
             witness: &mut witness[..k1 - k0],
             touched: &mut touched[..k1 - k0],
             active: &mut active[..k1 - k0],
+            clip: &mut clip[0],
         };
         let pacc = self.pairs(chunk, |k, [i, j], c| {
             force[i - base] += c.force;
@@ -657,7 +671,7 @@ impl ForceCtx<'_> {
         let mut wacc = Acc::default();
         for (a, &[i, w]) in l.walls[w0..w1].iter().enumerate() {
             let i = i as usize;
-            match self.wall(i, w as usize, &mut wall_hist[a]) {
+            match self.wall(i, w as usize, &mut wall_hist[a], &mut clip[0]) {
                 Some((f, t, delta)) => {
                     wall_active[a] = true;
                     force[i - base] += f;
@@ -793,7 +807,7 @@ impl ForceCtx<'_> {
                 shear: ch.shear[k],
                 roll: ch.roll[k],
             };
-            let hit = self.pair(i, j, ch.cut_sq[k], &mut h, &mut ch.witness[k]);
+            let hit = self.pair(i, j, ch.cut_sq[k], &mut h, &mut ch.witness[k], ch.clip);
             ch.shear[k] = h.shear;
             ch.roll[k] = h.roll;
             if let Some((f, delta)) = hit {
@@ -815,6 +829,7 @@ impl ForceCtx<'_> {
         cut_sq: Real,
         hist: &mut History,
         witness: &mut u32,
+        clip: &mut ClipScratch,
     ) -> Option<(PairForce, Real)> {
         let p = self.p;
         let dx = p.pos[i] - p.pos[j];
@@ -833,6 +848,7 @@ impl ForceCtx<'_> {
                 j,
                 hist,
                 witness,
+                clip,
                 self.dt,
                 self.update,
             );
@@ -866,7 +882,7 @@ impl ForceCtx<'_> {
 
     /// One wall entry: `Some((force, torque, δ))` in contact; `None` ends its history (§7.2).
     #[inline(always)]
-    fn wall(&self, i: usize, w: usize, hist: &mut History) -> Option<(Vec3, Vec3, Real)> {
+    fn wall(&self, i: usize, w: usize, hist: &mut History, clip: &mut ClipScratch) -> Option<(Vec3, Vec3, Real)> {
         let p = self.p;
         let Wall::Plane {
             point,
@@ -884,6 +900,7 @@ impl ForceCtx<'_> {
                 *normal,
                 *material,
                 hist,
+                clip,
                 self.dt,
                 self.update,
             )
@@ -949,11 +966,12 @@ fn mesh_pair(
     j: usize,
     hist: &mut crate::contact::History,
     witness: &mut u32,
+    clip: &mut ClipScratch,
     dt: Real,
     update: bool,
 ) -> Option<(PairForce, Real)> {
     let (a, b) = (convex_of(shapes, p, i)?, convex_of(shapes, p, j)?);
-    let g = mesh_mesh::contact(a, p.pos[i], p.orient[i], b, p.pos[j], p.orient[j], witness)?;
+    let g = mesh_mesh::contact(a, p.pos[i], p.orient[i], b, p.pos[j], p.orient[j], witness, clip)?;
     let par = table.get(p.material[i] as usize, p.material[j] as usize);
     let c_l = 0.5 * (curvature_of(shapes, p, i) + curvature_of(shapes, p, j));
     Some(volumetric::force(
@@ -983,6 +1001,7 @@ fn mesh_wall(
     normal: Vec3,
     material: u32,
     hist: &mut crate::contact::History,
+    clip: &mut ClipScratch,
     dt: Real,
     update: bool,
 ) -> Option<(Vec3, Vec3, Real)> {
@@ -993,7 +1012,7 @@ fn mesh_wall(
     if normal.dot(p.pos[i] - point) > a.origin_radius * (1.0 + 1e-9) {
         return None;
     }
-    let g = mesh_plane::contact(a, p.pos[i], p.orient[i], point, normal)?;
+    let g = mesh_plane::contact(a, p.pos[i], p.orient[i], point, normal, clip)?;
     let par = table.get(p.material[i] as usize, material as usize);
     let wall = BodyState {
         x: g.centre,

@@ -1,7 +1,7 @@
 //! `talus mass` and `talus lambda`: what Talus computes from an STL shape on its own.
 
 use std::path::Path;
-use talus_core::geometry::convex::{overlap_convex, overlap_halfspace, ConvexPolyhedron};
+use talus_core::geometry::convex::{overlap_convex, overlap_halfspace, ClipScratch, ConvexPolyhedron};
 use talus_core::mesh::lambda::{volume_fractions, Grid};
 use talus_core::mesh::mass::mass_properties;
 use talus_core::mesh::TriMesh;
@@ -222,10 +222,11 @@ pub fn overlap(a: &OverlapA, b_path: &Path, scale: f64, translate: Vec3, rotate:
     let c = mass_properties(&b_mesh).centroid;
     let t = c + translate - rotate * c;
     // (volume, centroid, normal from A toward B, area), all in the common (A's file) frame
+    let scratch = &mut ClipScratch::default();
     let region = match a {
         OverlapA::Plane(n, d) => {
             let inv = rotate.inverse();
-            overlap_halfspace(&b, inv * *n, *d - n.dot(t)).map(|o| {
+            overlap_halfspace(&b, inv * *n, *d - n.dot(t), scratch).map(|o| {
                 let s = rotate * o.area_vector;
                 (o.volume, rotate * o.centroid + t, s.normalize(), s.length())
             })
@@ -240,7 +241,7 @@ pub fn overlap(a: &OverlapA, b_path: &Path, scale: f64, translate: Vec3, rotate:
                 Err(c) => return c,
             };
             // S points from B into A (the force on A): the force on B is −S
-            overlap_convex(&a, &b, rotate, t)
+            overlap_convex(&a, &b, rotate, t, scratch)
                 .map(|o| (o.volume, o.centroid, -o.area_vector.normalize(), o.area_vector.length()))
         }
     };

@@ -1,5 +1,5 @@
 //! Contact geometry and kinematics: one file per shape pair, pure functions (the only state, a
-//! mesh pair's remembered separating face, is the caller's).
+//! mesh pair's remembered separating face and the clipping's scratch space, is the caller's).
 
 pub mod convex;
 pub mod mesh_mesh;

@@ -18,9 +18,13 @@ pub(super) enum Clip {
     Empty,
 }
 
-/// Scratch buffers of the clipping (reused between calls).
+/// The working space of the clipping: the polyhedron being clipped, its plane table and the cut's
+/// buffers, which only grow. The caller owns it (one per thread or task, created once) and
+/// passes it to [`super::overlap_convex`], [`super::overlap_convex_with`] and
+/// [`super::overlap_halfspace`]; every call overwrites what it reads, so what a scratch holds
+/// from earlier calls never changes a result.
 #[derive(Default)]
-pub(super) struct Clipper {
+pub struct ClipScratch {
     /// The polyhedron being clipped, and the buffer the next cut writes into.
     pub(super) g: Graph,
     pub(super) spare: Graph,
@@ -38,7 +42,7 @@ pub(super) struct Clipper {
     pub(super) in_b: bool,
 }
 
-impl Clipper {
+impl ClipScratch {
     /// The plane table starts with `y`'s own faces, of weight `wy` (0 or 1) in S.
     fn own_planes(&mut self, y: &ConvexPolyhedron, wy: Real) {
         self.wy = wy;
@@ -366,5 +370,12 @@ impl Clipper {
             hi = hi.max(*v);
         }
         (0.5 * (lo + hi), 0.5 * (hi - lo).length())
+    }
+}
+
+impl std::fmt::Debug for ClipScratch {
+    /// Nothing of the contents: they are leftovers of the last call.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ClipScratch").finish_non_exhaustive()
     }
 }

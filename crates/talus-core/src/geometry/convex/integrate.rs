@@ -1,12 +1,12 @@
 //! Integration of the clipped piece: its volume, centroid and B-side vector area, face by face
 //! as pyramids from an interior point.
 
-use super::clip::Clipper;
+use super::clip::ClipScratch;
 use super::polyhedron::FacePlane;
 use super::Overlap;
 use crate::{Real, Vec3};
 
-impl Clipper {
+impl ClipScratch {
     /// Calls `f(label, v, w)` for every directed edge v → w of the current polyhedron, with the
     /// label of the face it bounds (each face's edges counter-clockwise seen from outside).
     pub(super) fn for_each_edge(&self, mut f: impl FnMut(u32, Vec3, Vec3)) {

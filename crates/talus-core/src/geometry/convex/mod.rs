@@ -32,8 +32,11 @@
 //! parallel faces and touching vertices or edges snap instead of making slivers); any set of kept
 //! vertices gives a closed, consistent graph, so the clipped polyhedron stays closed whatever the
 //! round-off; a contact of zero volume returns `None`. All loops run in index order (no hash
-//! maps), so results are deterministic. Scratch buffers are kept per thread: a call allocates
-//! nothing once they have grown.
+//! maps), so results are deterministic.
+//!
+//! Scratch space: every call works in a [`ClipScratch`] that the caller owns and passes in (one
+//! per thread or task, e.g. per force block); a call allocates nothing once its buffers have
+//! grown, and what a scratch holds from earlier calls never changes a result.
 
 mod clip;
 mod cut;
@@ -42,11 +45,10 @@ mod polyhedron;
 #[cfg(test)]
 mod tests;
 
+pub use clip::ClipScratch;
 pub use polyhedron::{ConvexPolyhedron, Face, CONVEX_TOLERANCE};
 
 use crate::{Quat, Real, Vec3};
-use clip::Clipper;
-use std::cell::RefCell;
 
 /// Clipping tolerance, relative to the smaller bounding radius of the two bodies: a vertex closer
 /// than this to a cutting plane counts as lying on it. Far above f64 round-off at that size
@@ -79,9 +81,16 @@ pub struct Overlap {
 /// the piece's bounding sphere, the deepest first, each re-tested as the piece shrinks, ending
 /// the search when the piece lies wholly outside one. Edge–edge axes are not tested apart: the
 /// clipping finds those separations itself (the piece vanishes). When the reference face is
-/// A's, B is clipped in B's frame and the results are turned into A's.
-pub fn overlap_convex(a: &ConvexPolyhedron, b: &ConvexPolyhedron, q: Quat, t: Vec3) -> Option<Overlap> {
-    overlap_convex_with(a, b, q, t, &mut { NO_WITNESS })
+/// A's, B is clipped in B's frame and the results are turned into A's. `scratch`: the caller's
+/// working space (see [`ClipScratch`]).
+pub fn overlap_convex(
+    a: &ConvexPolyhedron,
+    b: &ConvexPolyhedron,
+    q: Quat,
+    t: Vec3,
+    scratch: &mut ClipScratch,
+) -> Option<Overlap> {
+    overlap_convex_with(a, b, q, t, &mut { NO_WITNESS }, scratch)
 }
 
 /// No separating face remembered (see [`overlap_convex_with`]).
@@ -104,40 +113,31 @@ pub fn overlap_convex_with(
     q: Quat,
     t: Vec3,
     witness: &mut u32,
+    scratch: &mut ClipScratch,
 ) -> Option<Overlap> {
-    CLIPPER.with(|c| {
-        let mut c = c.borrow_mut();
-        if !c.clip_pair(a, b, q, t, witness) {
-            return None;
+    if !scratch.clip_pair(a, b, q, t, witness) {
+        return None;
+    }
+    let o = scratch.integrate()?;
+    Some(if scratch.in_b {
+        // back from B's frame
+        Overlap {
+            volume: o.volume,
+            centroid: q * o.centroid + t,
+            area_vector: q * o.area_vector,
         }
-        let o = c.integrate()?;
-        Some(if c.in_b {
-            // back from B's frame
-            Overlap {
-                volume: o.volume,
-                centroid: q * o.centroid + t,
-                area_vector: q * o.area_vector,
-            }
-        } else {
-            o
-        })
+    } else {
+        o
     })
 }
 
 /// Overlap of a convex polyhedron (in its frame) with the solid half-space {x : n·x < d} (`n`
 /// unit, given in the same frame): P is the part of the body in the half-space, S = (cap area) ×
-/// n.
-pub fn overlap_halfspace(a: &ConvexPolyhedron, n: Vec3, d: Real) -> Option<Overlap> {
-    CLIPPER.with(|c| {
-        let mut c = c.borrow_mut();
-        if c.clip_halfspace(a, n, d) {
-            c.integrate()
-        } else {
-            None
-        }
-    })
-}
-
-thread_local! {
-    static CLIPPER: RefCell<Clipper> = RefCell::new(Clipper::default());
+/// n. `scratch`: the caller's working space (see [`ClipScratch`]).
+pub fn overlap_halfspace(a: &ConvexPolyhedron, n: Vec3, d: Real, scratch: &mut ClipScratch) -> Option<Overlap> {
+    if scratch.clip_halfspace(a, n, d) {
+        scratch.integrate()
+    } else {
+        None
+    }
 }

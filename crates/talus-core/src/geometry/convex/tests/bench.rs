@@ -20,6 +20,7 @@ fn bench_poses() -> (ConvexPolyhedron, Vec<(Quat, Vec3)>) {
 
 #[test]
 fn bench_poses_overlap_as_bodies_in_a_bed() {
+    let sc = &mut ClipScratch::default();
     // Sanity of the replay file: about half the listed pairs of a settled bed touch, with
     // overlaps far below a body's volume, and either order of the bodies agrees.
     let (p, poses) = bench_poses();
@@ -27,7 +28,10 @@ fn bench_poses_overlap_as_bodies_in_a_bed() {
     let mut n = 0;
     for &(q, t) in &poses {
         let qi = q.inverse();
-        let (x, y) = (overlap_convex(&p, &p, q, t), overlap_convex(&p, &p, qi, -(qi * t)));
+        let (x, y) = (
+            overlap_convex(&p, &p, q, t, sc),
+            overlap_convex(&p, &p, qi, -(qi * t), sc),
+        );
         assert_eq!(x.is_some(), y.is_some());
         if let (Some(x), Some(y)) = (x, y) {
             n += 1;
@@ -39,6 +43,7 @@ fn bench_poses_overlap_as_bodies_in_a_bed() {
 
 #[test]
 fn a_remembered_face_changes_no_result() {
+    let sc = &mut ClipScratch::default();
     // Each of the bench's poses reached from a farther one (as a pair closes in between two
     // steps), then again (it has not moved), and with the witness left by the previous,
     // unrelated pose: the same result as without a witness (bit for bit where they are
@@ -59,19 +64,19 @@ fn a_remembered_face_changes_no_result() {
         (x, y) => assert!(x.or(y).unwrap().volume < 1e-12 * vol, "{x:?} vs {y:?}"),
     };
     for &(q, t) in &poses {
-        let exact = overlap_convex(&p, &p, q, t);
+        let exact = overlap_convex(&p, &p, q, t, sc);
         let mut w = NO_WITNESS;
-        overlap_convex_with(&p, &p, q, t * 1.02, &mut w);
-        same(overlap_convex_with(&p, &p, q, t, &mut w), exact);
+        overlap_convex_with(&p, &p, q, t * 1.02, &mut w, sc);
+        same(overlap_convex_with(&p, &p, q, t, &mut w, sc), exact);
         let before = w;
-        same(overlap_convex_with(&p, &p, q, t, &mut w), exact);
+        same(overlap_convex_with(&p, &p, q, t, &mut w, sc), exact);
         if exact.is_none() {
             apart += 1;
             // a face that separates them still does
             kept += (before != NO_WITNESS && w == before) as usize;
-            assert_eq!(overlap_convex_with(&p, &p, q, t, &mut w), None);
+            assert_eq!(overlap_convex_with(&p, &p, q, t, &mut w, sc), None);
         }
-        same(overlap_convex_with(&p, &p, q, t, &mut stale), exact);
+        same(overlap_convex_with(&p, &p, q, t, &mut stale, sc), exact);
     }
     println!("remembered faces: {kept} of {apart} separations kept, worst rel difference {worst:e}");
     // most separations are found by a face (the rest by clipping to nothing)
@@ -79,8 +84,8 @@ fn a_remembered_face_changes_no_result() {
     // a witness that is not a face of the body is ignored
     let (q, t) = poses[0];
     assert_eq!(
-        overlap_convex_with(&p, &p, q, t, &mut 12345),
-        overlap_convex(&p, &p, q, t)
+        overlap_convex_with(&p, &p, q, t, &mut 12345, sc),
+        overlap_convex(&p, &p, q, t, sc)
     );
 }
 
@@ -94,21 +99,22 @@ fn a_remembered_face_changes_no_result() {
 #[test]
 #[ignore]
 fn replay_bench_poses() {
+    let sc = &mut ClipScratch::default();
     let (p, poses) = bench_poses();
     let rounds: usize = std::env::var("REPLAY_ROUNDS").map_or(300, |v| v.parse().unwrap());
     let some: Vec<_> = poses
         .iter()
         .copied()
-        .filter(|&(q, t)| overlap_convex(&p, &p, q, t).is_some())
+        .filter(|&(q, t)| overlap_convex(&p, &p, q, t, sc).is_some())
         .collect();
     let none: Vec<_> = poses
         .iter()
         .copied()
-        .filter(|&(q, t)| overlap_convex(&p, &p, q, t).is_none())
+        .filter(|&(q, t)| overlap_convex(&p, &p, q, t, sc).is_none())
         .collect();
     // REPLAY_SET=some or none times only that set (for instruction counts of one kind)
     let only = std::env::var("REPLAY_SET").ok();
-    let time = |set: &[(Quat, Vec3)], name: &str| {
+    let mut time = |set: &[(Quat, Vec3)], name: &str| {
         // the fastest of many short rounds: the least disturbed by other tenants
         let mut best = f64::INFINITY;
         let rounds = if only.as_deref().is_some_and(|o| o != name) {
@@ -122,7 +128,7 @@ fn replay_bench_poses() {
         let mut witness = vec![NO_WITNESS; set.len()];
         if remember {
             for (&(q, t), w) in set.iter().zip(witness.iter_mut()) {
-                overlap_convex_with(&p, &p, q, t, w);
+                overlap_convex_with(&p, &p, q, t, w, sc);
             }
         }
         for _ in 0..rounds {
@@ -132,7 +138,7 @@ fn replay_bench_poses() {
             let start = std::time::Instant::now();
             let mut acc = 0.0;
             for (&(q, t), w) in set.iter().zip(witness.iter_mut()) {
-                acc += overlap_convex_with(&p, &p, q, std::hint::black_box(t), w).map_or(0.0, |o| o.volume);
+                acc += overlap_convex_with(&p, &p, q, std::hint::black_box(t), w, sc).map_or(0.0, |o| o.volume);
             }
             std::hint::black_box(acc);
             best = best.min(start.elapsed().as_secs_f64() / set.len() as f64);
@@ -151,6 +157,7 @@ fn replay_bench_poses() {
 
 #[test]
 fn cost_per_call() {
+    let sc = &mut ClipScratch::default();
     use std::time::Instant;
     let cases = [
         ("icosahedron.stl", read_stl("icosahedron.stl")),
@@ -166,7 +173,7 @@ fn cost_per_call() {
             let (mut lo, mut hi) = (0.0, 2.0 * r);
             for _ in 0..100 {
                 let mid = 0.5 * (lo + hi);
-                if overlap_convex(&p, &p, q, axis * mid).is_some() {
+                if overlap_convex(&p, &p, q, axis * mid, sc).is_some() {
                     lo = mid;
                 } else {
                     hi = mid;
@@ -181,7 +188,7 @@ fn cost_per_call() {
                 let start = Instant::now();
                 let mut acc = 0.0;
                 for _ in 0..n {
-                    acc += overlap_convex(&p, &p, q, std::hint::black_box(t)).map_or(0.0, |o| o.volume);
+                    acc += overlap_convex(&p, &p, q, std::hint::black_box(t), sc).map_or(0.0, |o| o.volume);
                 }
                 dt = dt.min(start.elapsed().as_secs_f64() / n as f64);
                 v = acc / n as f64;

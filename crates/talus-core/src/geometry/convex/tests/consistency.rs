@@ -10,7 +10,7 @@ fn area_vector_closes_the_surface() {
     // of two cubes and of a cube with an icosahedron.
     let cubep = poly(&cube());
     let ico = poly(&icosahedron().map(|v| v * 0.4));
-    let mut c = Clipper::default();
+    let mut c = ClipScratch::default();
     let mut worst: f64 = 0.0;
     let mut n = 0;
     for i in 0..200 {
@@ -42,6 +42,7 @@ fn area_vector_closes_the_surface() {
 
 #[test]
 fn swapping_the_bodies() {
+    let sc = &mut ClipScratch::default();
     let shapes = [
         poly(&cube()),
         poly(&icosahedron().map(|v| v * 0.4)),
@@ -55,9 +56,9 @@ fn swapping_the_bodies() {
         let (a, b) = (&shapes[i % 4], &shapes[(i / 4) % 4]);
         let q = rot(0.37 * f, 1.3 * f.sin(), 0.71 * f);
         let t = Vec3::new((0.9 * f).sin(), (1.7 * f).cos(), (0.3 * f).sin()) * 0.8;
-        let ab = overlap_convex(a, b, q, t);
+        let ab = overlap_convex(a, b, q, t, sc);
         let qi = q.inverse();
-        let ba = overlap_convex(b, a, qi, -(qi * t));
+        let ba = overlap_convex(b, a, qi, -(qi * t), sc);
         match (ab, ba) {
             (Some(x), Some(y)) => {
                 n += 1;
@@ -78,18 +79,19 @@ fn swapping_the_bodies() {
     // Cubes with coincident side faces: still exactly opposite (shared faces count half).
     let c = &shapes[0];
     let t = Vec3::new(0.3, 0.0, 0.9);
-    let x = overlap_convex(c, c, Quat::IDENTITY, t).unwrap();
-    let y = overlap_convex(c, c, Quat::IDENTITY, -t).unwrap();
+    let x = overlap_convex(c, c, Quat::IDENTITY, t, sc).unwrap();
+    let y = overlap_convex(c, c, Quat::IDENTITY, -t, sc).unwrap();
     assert!((x.area_vector + y.area_vector).length() < 1e-15);
 }
 
 #[test]
 fn separated_and_touching() {
+    let sc = &mut ClipScratch::default();
     let c = poly(&cube());
     let ico = poly(&icosahedron().map(|v| v * 0.4));
     // Far apart; bounding spheres overlapping but separated by a face plane.
-    assert!(overlap_convex(&c, &c, Quat::IDENTITY, Vec3::new(3.0, 0.0, 0.0)).is_none());
-    assert!(overlap_convex(&c, &c, Quat::IDENTITY, Vec3::new(1.05, 0.2, 0.3)).is_none());
+    assert!(overlap_convex(&c, &c, Quat::IDENTITY, Vec3::new(3.0, 0.0, 0.0), sc).is_none());
+    assert!(overlap_convex(&c, &c, Quat::IDENTITY, Vec3::new(1.05, 0.2, 0.3), sc).is_none());
     // Exactly touching: face on face, face on shifted face, edge on face, vertex on face,
     // edge on edge.
     let s2 = 0.5 * 2f64.sqrt();
@@ -107,7 +109,7 @@ fn separated_and_touching() {
     ];
     for (q, t) in touching {
         for (a, b, q, t) in [(&c, &c, q, t), (&c, &c, q.inverse(), -(q.inverse() * t))] {
-            let ov = overlap_convex(a, b, q, t);
+            let ov = overlap_convex(a, b, q, t, sc);
             assert!(ov.is_none() || ov.unwrap().volume < 1e-14, "{ov:?}");
         }
     }
@@ -116,7 +118,7 @@ fn separated_and_touching() {
     for k in 0..200 {
         let gap = 1e-9 * (100.0 - k as f64);
         let t = Vec3::new(0.1, 0.2, 0.4 + 0.4 * 1.902_113_032_590_307 + gap);
-        let ov = overlap_convex(&c, &ico, rot(0.2, 0.3, 0.4), t);
+        let ov = overlap_convex(&c, &ico, rot(0.2, 0.3, 0.4), t, sc);
         let v = ov.map_or(0.0, |o| {
             assert!(o.volume.is_finite() && o.centroid.is_finite() && o.area_vector.is_finite());
             o.volume
@@ -128,6 +130,7 @@ fn separated_and_touching() {
 
 #[test]
 fn near_parallel_and_degenerate_poses() {
+    let sc = &mut ClipScratch::default();
     // Faces tilted by tiny angles, vertices on vertices, edges on edges: finite, close to the
     // aligned result, and the two orders agree.
     let c = poly(&cube());
@@ -139,9 +142,9 @@ fn near_parallel_and_degenerate_poses() {
                 Vec3::new(1.0, 0.0, 1.0 - delta),
                 Vec3::new(1.0 - delta, 1.0 - delta, 1.0 - delta),
             ] {
-                let ov = overlap_convex(&c, &c, q, t);
+                let ov = overlap_convex(&c, &c, q, t, sc);
                 let qi = q.inverse();
-                let o2 = overlap_convex(&c, &c, qi, -(qi * t));
+                let o2 = overlap_convex(&c, &c, qi, -(qi * t), sc);
                 let e = (Vec3::ONE - t.abs()).max(Vec3::ZERO);
                 let v = e.x * e.y * e.z;
                 if v == 0.0 {
@@ -173,13 +176,13 @@ fn near_parallel_and_degenerate_poses() {
         let t = Vec3::new(snap((0.31 * f).sin()), snap((0.17 * f).cos()), snap((0.53 * f).sin())) * 1.2;
         for (a, b, vmin) in [(&c, &c, 1.0), (&c, &ico, 1.0), (&ico, &c, 1.0), (&ico, &ico, vico)] {
             // Closed clipped surface (no cap lost), and the same volume either way round.
-            let mut cl = Clipper::default();
+            let mut cl = ClipScratch::default();
             if cl.clip_pair(a, b, q, t, &mut { NO_WITNESS }) {
                 let (sa, sb, ss) = per_kind_areas(&cl);
                 assert!((sa + sb + ss).length() < 1e-12, "{i}: open clipped surface");
             }
             let qi = q.inverse();
-            let (x, y) = (overlap_convex(a, b, q, t), overlap_convex(b, a, qi, -(qi * t)));
+            let (x, y) = (overlap_convex(a, b, q, t, sc), overlap_convex(b, a, qi, -(qi * t), sc));
             let (vx, vy) = (x.map_or(0.0, |o| o.volume), y.map_or(0.0, |o| o.volume));
             assert!((vx - vy).abs() <= 1e-12 * vx.max(vy) + 1e-15, "{i}: {x:?} vs {y:?}");
             if let Some(o) = x {
@@ -197,7 +200,7 @@ fn near_parallel_and_degenerate_poses() {
 
 /// Reference: A clipped by every plane of B, no early exit, no restriction.
 fn overlap_by_all_planes(a: &ConvexPolyhedron, b: &ConvexPolyhedron, q: Quat, t: Vec3) -> Option<Overlap> {
-    let mut c = Clipper::default();
+    let mut c = ClipScratch::default();
     c.load(a, 0.0);
     let eps = CLIP_TOLERANCE * a.bounding_radius.min(b.bounding_radius);
     for f in &b.faces {
@@ -211,6 +214,7 @@ fn overlap_by_all_planes(a: &ConvexPolyhedron, b: &ConvexPolyhedron, q: Quat, t:
 
 #[test]
 fn early_exits_and_restriction_change_nothing() {
+    let sc = &mut ClipScratch::default();
     // The slab restriction (faces of A above B's lowest point along the line of centres,
     // planes of B below A's highest), the virtual first cut and the bounding-sphere skips
     // against plain clipping by all of B's planes, near contact where they matter.
@@ -238,7 +242,7 @@ fn early_exits_and_restriction_change_nothing() {
             }
         }
         let t = dir * (lo * (1.0 + 0.02 * ((0.77 * f).sin())));
-        let (x, y) = (overlap_convex(a, b, q, t), overlap_by_all_planes(a, b, q, t));
+        let (x, y) = (overlap_convex(a, b, q, t, sc), overlap_by_all_planes(a, b, q, t));
         match (x, y) {
             (Some(x), Some(y)) => {
                 n_some += 1;

@@ -35,6 +35,7 @@ fn faces_are_merged_and_meshes_checked() {
 
 #[test]
 fn subdivided_flat_faces_merge_and_collinear_corners_go() {
+    let sc = &mut ClipScratch::default();
     // A cube whose every face is split into 4 triangles around its centre, plus edge
     // midpoints (each face a fan of 8 triangles around the centre): still 6 faces, 8 corners.
     let mut tris: Vec<[Vec3; 3]> = Vec::new();
@@ -63,7 +64,7 @@ fn subdivided_flat_faces_merge_and_collinear_corners_go() {
     assert_eq!(p.faces.len(), 6);
     assert_eq!(p.vertices.len(), 8);
     assert!(p.faces.iter().all(|f| f.vertices.len() == 4));
-    let ov = overlap_convex(&p, &p, Quat::IDENTITY, Vec3::new(0.0, 0.0, 0.9)).unwrap();
+    let ov = overlap_convex(&p, &p, Quat::IDENTITY, Vec3::new(0.0, 0.0, 0.9), sc).unwrap();
     assert!(rel(ov.volume, 0.1) < 1e-12);
 }
 

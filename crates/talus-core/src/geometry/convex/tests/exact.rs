@@ -6,8 +6,9 @@ use std::f64::consts::{FRAC_PI_4, PI};
 
 /// Overlap of two unit cubes, A = [-½,½]³, B = A moved by `t`, against the exact box.
 fn check_boxes(t: Vec3, expected_s: Vec3) {
+    let sc = &mut ClipScratch::default();
     let a = poly(&cube());
-    let ov = overlap_convex(&a, &a, Quat::IDENTITY, t).unwrap();
+    let ov = overlap_convex(&a, &a, Quat::IDENTITY, t, sc).unwrap();
     let lo = Vec3::splat(-0.5).max(t - 0.5);
     let hi = Vec3::splat(0.5).min(t + 0.5);
     let e = hi - lo;
@@ -27,6 +28,7 @@ fn check_boxes(t: Vec3, expected_s: Vec3) {
 
 #[test]
 fn cubes_face_to_face() {
+    let sc = &mut ClipScratch::default();
     for delta in [0.1, 1e-3, 1e-6] {
         // Straight: the contact face is A's whole top face; the four side faces of P are on
         // both surfaces and cancel. S = −1·ẑ.
@@ -50,7 +52,7 @@ fn cubes_face_to_face() {
     let a = poly(&box_mesh(1.0, 0.6, 1.0));
     let b = poly(&box_mesh(3.0, 3.0, 1.0));
     let delta = 0.05;
-    let ov = overlap_convex(&a, &b, Quat::IDENTITY, Vec3::new(-1.0, -1.0, 1.0 - delta)).unwrap();
+    let ov = overlap_convex(&a, &b, Quat::IDENTITY, Vec3::new(-1.0, -1.0, 1.0 - delta), sc).unwrap();
     assert!(rel(ov.volume, 0.6 * delta) < 1e-9);
     assert!(vrel(ov.centroid, Vec3::new(0.5, 0.3, 1.0 - 0.5 * delta), delta) < 1e-9);
     assert!(vrel(ov.area_vector, Vec3::new(0.0, 0.0, -0.6), 0.6) < 1e-12);
@@ -58,6 +60,7 @@ fn cubes_face_to_face() {
 
 #[test]
 fn cube_edge_into_face() {
+    let sc = &mut ClipScratch::default();
     // B = unit cube rotated 45° about y: its lowest edge runs along y at depth √2/2 below
     // its centre. Centre at (0, 0.25, ½ + √2/2 − δ): the edge is δ inside A's top face
     // (z = ½). P is a prism of length L = 0.75 (y from −0.25 to ½) over a right isosceles
@@ -69,7 +72,7 @@ fn cube_edge_into_face() {
     let q = Quat::from_rotation_y(FRAC_PI_4);
     for delta in [0.2, 1e-3, 1e-6] {
         let t = Vec3::new(0.0, 0.25, 0.5 + 0.5 * 2f64.sqrt() - delta);
-        let ov = overlap_convex(&a, &a, q, t).unwrap();
+        let ov = overlap_convex(&a, &a, q, t, sc).unwrap();
         let l = 0.75;
         assert!(rel(ov.volume, delta * delta * l) < 1e-9, "{delta}: {}", ov.volume);
         // Across the prism to 1e-9 δ; along it (length 0.75) to 1e-9 of the size: round-off
@@ -90,6 +93,7 @@ fn cube_edge_into_face() {
 
 #[test]
 fn cube_vertex_into_face() {
+    let sc = &mut ClipScratch::default();
     // B = unit cube turned so that a body diagonal points down, lowest vertex δ (= h) below
     // A's top face. Cut by the plane at distance h from the vertex along the diagonal, the
     // corner is a tetrahedron with three perpendicular edges of length a = √3 h (the plane
@@ -101,7 +105,7 @@ fn cube_vertex_into_face() {
     let q = Quat::from_rotation_z(0.7) * Quat::from_rotation_arc(Vec3::splat(-1.0).normalize(), -Vec3::Z);
     for h in [0.2, 1e-3, 1e-5] {
         let t = Vec3::new(0.05, -0.1, 0.5 + 0.5 * 3f64.sqrt() - h);
-        let ov = overlap_convex(&a, &a, q, t).unwrap();
+        let ov = overlap_convex(&a, &a, q, t, sc).unwrap();
         let v = 0.5 * 3f64.sqrt() * h * h * h;
         assert!(rel(ov.volume, v) < 1e-9, "{h}: {} vs {v}", ov.volume);
         assert!(vrel(ov.centroid, Vec3::new(0.05, -0.1, 0.5 - 0.25 * h), h) < 1e-9);
@@ -150,6 +154,7 @@ fn box_cut(size: Vec3, n: Vec3, d: f64) -> (f64, Vec3, f64) {
 
 #[test]
 fn crossed_edges() {
+    let sc = &mut ClipScratch::default();
     // A = cube turned 45° about y (an edge along y on top, at height √2/2), B = cube turned
     // 45° about x (an edge along x underneath), B's centre at height √2 − δ: the edges
     // cross. No face normal separates them at a positive gap (only the edge–edge axis ẑ).
@@ -161,11 +166,11 @@ fn crossed_edges() {
     let b = poly(&cube().map(|v| Quat::from_rotation_x(FRAC_PI_4) * v));
     let h = 2f64.sqrt();
     for gap in [1e-3, 1e-9, 0.0] {
-        let ov = overlap_convex(&a, &b, Quat::IDENTITY, Vec3::new(0.0, 0.0, h + gap));
+        let ov = overlap_convex(&a, &b, Quat::IDENTITY, Vec3::new(0.0, 0.0, h + gap), sc);
         assert!(ov.is_none_or(|o| o.volume < 1e-15), "{gap}: {ov:?}");
     }
     for delta in [0.1, 1e-3, 1e-6] {
-        let ov = overlap_convex(&a, &b, Quat::IDENTITY, Vec3::new(0.0, 0.0, h - delta)).unwrap();
+        let ov = overlap_convex(&a, &b, Quat::IDENTITY, Vec3::new(0.0, 0.0, h - delta), sc).unwrap();
         assert!(rel(ov.volume, 2.0 / 3.0 * delta.powi(3)) < 1e-9, "{delta}: {ov:?}");
         assert!(vrel(ov.centroid, Vec3::new(0.0, 0.0, 0.5 * h - 0.5 * delta), delta) < 1e-9);
         let s = Vec3::new(0.0, 0.0, -2.0 * delta * delta);
@@ -175,6 +180,7 @@ fn crossed_edges() {
 
 #[test]
 fn tilted_box_against_half_space() {
+    let sc = &mut ClipScratch::default();
     let size = Vec3::new(1.0, 0.7, 0.4);
     let r = rot(0.4, -0.9, 1.3);
     let tr = Vec3::new(0.3, -0.2, 0.1);
@@ -190,7 +196,7 @@ fn tilted_box_against_half_space() {
     println!("box {size:?} tilted, half-space n·x < d: fraction of depth, V, rel. errors of V, x_c, S");
     for frac in [1e-4, 0.03, 0.2, 0.5, 0.77, 0.999] {
         let d = lo + frac * (hi - lo);
-        let ov = overlap_halfspace(&a, n, d).unwrap();
+        let ov = overlap_halfspace(&a, n, d, sc).unwrap();
         let nb = r.inverse() * n;
         let (v, c, area) = if frac < 0.5 {
             box_cut(size, nb, d - n.dot(tr))
@@ -207,22 +213,23 @@ fn tilted_box_against_half_space() {
         println!("{frac:8.4} {v:12.5e} {ev:9.2e} {ec:9.2e} {es:9.2e}");
         assert!(ev < 1e-9 && ec < 1e-9 && es < 1e-9);
     }
-    assert!(overlap_halfspace(&a, n, lo).is_none());
-    assert!(overlap_halfspace(&a, n, lo - 1.0).is_none());
-    let all = overlap_halfspace(&a, n, hi + 1.0).unwrap();
+    assert!(overlap_halfspace(&a, n, lo, sc).is_none());
+    assert!(overlap_halfspace(&a, n, lo - 1.0, sc).is_none());
+    let all = overlap_halfspace(&a, n, hi + 1.0, sc).unwrap();
     assert!(rel(all.volume, 0.28) < 1e-12 && all.area_vector == Vec3::ZERO);
     // Flush: the plane through a face, the box on the solid side: V = the box, the
     // coincident face on both surfaces counts half.
     let b = poly(&box_mesh(1.0, 1.0, 1.0));
-    let ov = overlap_halfspace(&b, Vec3::Z, 1.0).unwrap();
+    let ov = overlap_halfspace(&b, Vec3::Z, 1.0, sc).unwrap();
     assert!(rel(ov.volume, 1.0) < 1e-12);
     assert!(vrel(ov.area_vector, Vec3::new(0.0, 0.0, 0.5), 1.0) < 1e-12);
-    assert!(overlap_halfspace(&b, Vec3::Z, 0.0).is_none());
-    assert!(overlap_halfspace(&b, -Vec3::Z, -1.0).is_none());
+    assert!(overlap_halfspace(&b, Vec3::Z, 0.0, sc).is_none());
+    assert!(overlap_halfspace(&b, -Vec3::Z, -1.0, sc).is_none());
 }
 
 #[test]
 fn two_tetrahedra() {
+    let sc = &mut ClipScratch::default();
     // A = {x, y, z ≥ 0, x + y + z ≤ 1}; B = A reflected through the point (0.3, 0.3, 0.3):
     // B = {x, y, z ≤ 0.6, x + y + z ≥ 0.8}. P = {0 ≤ x_i ≤ 0.6, 0.8 ≤ Σx ≤ 1}, V = V(1) −
     // V(0.8) with V(s) = s³/6 − 3(s − 0.6)³/6: V = (1 − 0.192 − 0.512 + 0.024)/6 = 0.32/6,
@@ -247,7 +254,7 @@ fn two_tetrahedra() {
             .collect();
         let (mb, _) = repair::build(&raw_b).unwrap();
         let b = poly(&mb);
-        let ov = overlap_convex(&a, &b, q, Vec3::splat(0.6)).unwrap();
+        let ov = overlap_convex(&a, &b, q, Vec3::splat(0.6), sc).unwrap();
         println!("tetrahedra, pose {k}: {ov:?}");
         assert!(rel(ov.volume, 0.32 / 6.0) < 1e-9);
         assert!(vrel(ov.centroid, Vec3::splat(0.3), 1.0) < 1e-9);
@@ -256,13 +263,14 @@ fn two_tetrahedra() {
     // Centred reflection (through the centroid ¼(1,1,1)): the octahedron, V = 1/12, S = 0.
     let raw_b: Vec<[Vec3; 3]> = raw_a.iter().map(|t| [-t[0], -t[2], -t[1]]).collect();
     let b = poly(&repair::build(&raw_b).unwrap().0);
-    let ov = overlap_convex(&a, &b, Quat::IDENTITY, Vec3::splat(0.5)).unwrap();
+    let ov = overlap_convex(&a, &b, Quat::IDENTITY, Vec3::splat(0.5), sc).unwrap();
     assert!(rel(ov.volume, 1.0 / 12.0) < 1e-9);
     assert!(ov.area_vector.length() < 1e-12);
 }
 
 #[test]
 fn icosphere_lens_converges() {
+    let sc = &mut ClipScratch::default();
     // Two equal spheres of radius R at centre distance d: lens volume π(4R + d)(2R − d)²/12,
     // rim disc area πa², a² = R² − d²/4. Faceted spheres are smaller than their circumsphere:
     // compare with spheres of the same volume; average over 6 random pose pairs.
@@ -283,7 +291,7 @@ fn icosphere_lens_converges() {
             let p = poly(&m.map(|v| qa * v));
             let axis = Vec3::new(f.sin(), f.cos(), 0.3 * f - 0.7).normalize();
             let q = rot(1.1 * f, 0.4 - f, 0.9 * f + 0.1);
-            let ov = overlap_convex(&p, &p, q, axis * d).unwrap();
+            let ov = overlap_convex(&p, &p, q, axis * d, sc).unwrap();
             ev += rel(ov.volume, v_exact) / poses as f64;
             es += rel(ov.area_vector.length(), s_exact) / poses as f64;
             ang = ang.max(ov.area_vector.normalize().cross(-axis).length());

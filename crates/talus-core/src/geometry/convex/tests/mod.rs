@@ -1,6 +1,6 @@
 //! Tests of the convex overlap: shared helpers here, the cases by concern in the submodules.
 
-use super::clip::{Clip, Clipper};
+use super::clip::{Clip, ClipScratch};
 use super::cut::{cut, cut_general, cut_to_cone, CutScratch, Graph, Src};
 use super::polyhedron::FacePlane;
 use super::*;
@@ -80,7 +80,7 @@ fn rot(a: f64, b: f64, c: f64) -> Quat {
 }
 
 /// Every face of A∩B with its tag, vector areas summed per kind: (A, B, Shared).
-fn per_kind_areas(c: &Clipper) -> (Vec3, Vec3, Vec3) {
+fn per_kind_areas(c: &ClipScratch) -> (Vec3, Vec3, Vec3) {
     let (mut sa, mut sb, mut ss) = (Vec3::ZERO, Vec3::ZERO, Vec3::ZERO);
     c.for_each_edge(|l, v, w| {
         let FacePlane { normal: n, weight, .. } = c.tab[l as usize];

@@ -24,6 +24,7 @@ pub mod par;
 pub mod particles;
 pub mod rng;
 pub mod shape;
+pub mod simd;
 pub mod simulation;
 pub mod timestep;
 pub mod wall;

@@ -191,8 +191,8 @@ impl Simulation {
             return;
         }
         self.initialized = true;
-        // the batched sphere kernel covers Hertz–Mindlin without rolling resistance
-        self.lanes = !self.particles.rigid.iter().any(|&r| r) && !self.pair_params.any_rolling();
+        // the batched sphere kernel covers Hertz–Mindlin, rolling resistance included
+        self.lanes = !self.particles.rigid.iter().any(|&r| r);
         self.rebuild(false);
         self.compute_forces(false);
     }
@@ -553,7 +553,7 @@ struct ForceCtx<'a> {
     walls: &'a [Wall],
     dt: Real,
     update: bool,
-    /// Sphere pairs go through the batched kernel (no rolling resistance in the run).
+    /// Sphere pairs go through the batched kernel (no mesh bodies in the run).
     lanes: bool,
     gravity: Vec3,
 }
@@ -691,7 +691,7 @@ impl ForceCtx<'_> {
     /// contact in ascending order. Returns the chunk's counts.
     #[inline(always)]
     fn pairs(&self, mut ch: PairChunk, mut sink: impl FnMut(usize, [usize; 2], PairForce)) -> Acc {
-        use crate::contact::hertz_mindlin_lanes::{Batch, LANES};
+        use crate::contact::hertz_mindlin::batch::{Batch, LANES};
         let p = self.p;
         ch.active.fill(false);
         let mut acc = Acc::default();
@@ -747,14 +747,16 @@ impl ForceCtx<'_> {
         &self,
         ch: &mut PairChunk,
         cand: &[u32],
-        b: &mut crate::contact::hertz_mindlin_lanes::Batch,
+        b: &mut crate::contact::hertz_mindlin::batch::Batch,
         single: bool,
         acc: &mut Acc,
         sink: &mut impl FnMut(usize, [usize; 2], PairForce),
     ) {
         let p = self.p;
         if self.lanes {
-            use crate::contact::hertz_mindlin_lanes::{self as hl, LANES};
+            use crate::contact::hertz_mindlin::batch::{self as hl, LANES};
+            // the rolling springs are streamed only when some pair has rolling resistance
+            let rolling = self.table.any_rolling();
             for group in cand.chunks(LANES) {
                 for l in 0..LANES {
                     // unused lanes repeat the first contact (finite inputs; results dropped)
@@ -779,7 +781,13 @@ impl ForceCtx<'_> {
                     }
                     b.shear.set(l, ch.shear[k]);
                 }
+                if rolling {
+                    b.load_roll(ch.roll, group);
+                }
                 let out = hl::pair_force(&self.opt, b, self.dt, self.update);
+                if rolling {
+                    b.store_roll(ch.roll, group);
+                }
                 for (l, &k) in group.iter().enumerate() {
                     let k = k as usize;
                     let [i, j] = ch.pairs[k];

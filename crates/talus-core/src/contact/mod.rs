@@ -2,7 +2,6 @@
 //! contact's own history. One file per law.
 
 pub mod hertz_mindlin;
-pub mod hertz_mindlin_lanes;
 pub mod rolling;
 pub mod volumetric;
 

@@ -1,31 +1,31 @@
-//! EPSD2 rolling resistance (LIGGGHTS `rolling_friction epsd2`, sphere-physics.md §6.4).
+//! EPSD2 rolling resistance (LIGGGHTS `rolling_friction epsd2`, docs/sphere-physics.md §6.4),
+//! generic over the number type like the Hertz–Mindlin law that calls it.
 
-use crate::{Real, Vec3};
+use crate::simd::{SimdReal, SimdVec3};
+use crate::Real;
 
 /// Advances the rolling spring and returns the rolling torque M' (subtract from body i, add to
 /// body j). `omega_rel` is ω_i − ω_j for a pair, (c/r)·ω_i for a wall (§7.3); its twisting
 /// part is removed. `fn_total` is the total normal force (its absolute value caps M').
 #[allow(clippy::too_many_arguments)]
-#[inline]
-pub fn epsd2(
-    mu_r: Real,
-    omega_rel: Vec3,
-    n: Vec3,
-    kt: Real,
-    reff: Real,
-    fn_total: Real,
-    hist: &mut Vec3,
+#[inline(always)]
+pub fn epsd2<N: SimdReal>(
+    mu_r: N,
+    omega_rel: N::Vec3,
+    n: N::Vec3,
+    kt: N,
+    reff: N,
+    fn_total: N,
+    hist: &mut N::Vec3,
     dt: Real,
     update: bool,
-) -> Vec3 {
-    let w_t = omega_rel - n * omega_rel.dot(n);
+) -> N::Vec3 {
+    let w_t = omega_rel - n.scale(omega_rel.dot(n));
     let kr = kt * reff * reff;
-    let mut m = *hist + w_t * dt * kr;
+    let m = *hist + w_t.scale(N::splat(dt)).scale(kr);
     let m_max = fn_total.abs() * reff * mu_r;
     let mag = m.length();
-    if mag > m_max {
-        m *= m_max / mag;
-    }
+    let m = N::Vec3::select(mag.simd_gt(m_max), m.scale(m_max / mag), m);
     if update {
         *hist = m;
     }
@@ -35,6 +35,7 @@ pub fn epsd2(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Vec3;
 
     #[test]
     fn capped_at_mu_r_reff_fn_and_ignores_twist() {

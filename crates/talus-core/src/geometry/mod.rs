@@ -7,25 +7,27 @@ pub mod mesh_plane;
 pub mod sphere_plane;
 pub mod sphere_sphere;
 
-use crate::{Real, Vec3};
+use crate::simd::SimdReal;
+use crate::Real;
 
-/// What a contact law needs to know about one contact (LIGGGHTS's "surface model" output).
+/// What a contact law needs to know about one contact (LIGGGHTS's "surface model" output), for
+/// one contact (`N` = [`Real`]) or a batch of lanes (`N` = [`crate::simd::F64x4`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SurfaceKinematics {
+pub struct SurfaceKinematics<N: SimdReal = Real> {
     /// Unit normal, pointing from j (or the wall) to i.
-    pub n: Vec3,
+    pub n: N::Vec3,
     /// Overlap δ > 0 [m].
-    pub delta: Real,
+    pub delta: N,
     /// Normal relative velocity v_r·n (< 0 approaching) [m/s].
-    pub vn: Real,
+    pub vn: N,
     /// Relative tangential velocity of the material points at the contact [m/s].
-    pub vtr: Vec3,
+    pub vtr: N::Vec3,
     /// Effective radius R* [m].
-    pub reff: Real,
+    pub reff: N,
     /// Effective mass [kg].
-    pub meff: Real,
+    pub meff: N,
     /// Lever arm of body i, centre to the contact mid-plane, r_i − δ/2 [m].
-    pub arm_i: Real,
+    pub arm_i: N,
     /// Lever arm of body j [m] (0 for walls).
-    pub arm_j: Real,
+    pub arm_j: N,
 }

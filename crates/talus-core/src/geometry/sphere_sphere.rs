@@ -1,6 +1,8 @@
-//! Sphere–sphere contact kinematics (sphere-physics.md §6, §6.1).
+//! Sphere–sphere contact kinematics (docs/sphere-physics.md §6, §6.1), generic over the number
+//! type: one contact, or a batch of lanes (`contact::hertz_mindlin::batch`).
 
 use super::SurfaceKinematics;
+use crate::simd::{SimdReal, SimdVec3};
 use crate::{Real, Vec3};
 
 /// One sphere of a pair: radius, mass, velocity, spin.
@@ -25,13 +27,13 @@ pub fn kinematics(dx: Vec3, rsq: Real, i: &SphereBody, j: &SphereBody) -> Surfac
 
 /// R* = r_i r_j / (r_i + r_j), in LIGGGHTS's order (a per-pair constant).
 #[inline]
-pub fn effective_radius(ri: Real, rj: Real) -> Real {
+pub fn effective_radius<N: SimdReal>(ri: N, rj: N) -> N {
     ri * rj / (ri + rj)
 }
 
 /// m* = m_i m_j / (m_i + m_j), in LIGGGHTS's order (a per-pair constant).
 #[inline]
-pub fn effective_mass(mi: Real, mj: Real) -> Real {
+pub fn effective_mass<N: SimdReal>(mi: N, mj: N) -> N {
     mi * mj / (mi + mj)
 }
 
@@ -45,17 +47,33 @@ pub fn kinematics_with(
     reff: Real,
     meff: Real,
 ) -> SurfaceKinematics {
+    surface_model(dx, rsq, [i.r, j.r], [i.v, j.v], [i.w, j.w], reff, meff)
+}
+
+/// The surface model (§6.1) of [`kinematics_with`] from x_i − x_j = `dx` (|dx|² = `rsq`), the
+/// radii, velocities and spins of bodies i and j, and the pair's R* and m*: one source for one
+/// contact and for a batch of lanes.
+#[inline(always)]
+pub fn surface_model<N: SimdReal>(
+    dx: N::Vec3,
+    rsq: N,
+    [ri, rj]: [N; 2],
+    [vi, vj]: [N::Vec3; 2],
+    [wi, wj]: [N::Vec3; 2],
+    reff: N,
+    meff: N,
+) -> SurfaceKinematics<N> {
     let r = rsq.sqrt();
-    let rinv = 1.0 / r;
-    let n = dx * rinv;
-    // §6.1 surface model
-    let vr = i.v - j.v;
+    let rinv = N::splat(1.0) / r;
+    let n = dx.scale(rinv);
+    let vr = vi - vj;
     let vn = vr.dot(n);
-    let vt = vr - n * vn;
-    let delta = (i.r + j.r) - r;
-    let arm_i = i.r - 0.5 * delta;
-    let arm_j = j.r - 0.5 * delta;
-    let w = (i.w * arm_i + j.w * arm_j) * rinv;
+    let vt = vr - n.scale(vn);
+    let delta = (ri + rj) - r;
+    let half = N::splat(0.5);
+    let arm_i = ri - half * delta;
+    let arm_j = rj - half * delta;
+    let w = (wi.scale(arm_i) + wj.scale(arm_j)).scale(rinv);
     let vtr = vt + dx.cross(w);
     SurfaceKinematics {
         n,

@@ -8,7 +8,7 @@
 //!
 //! Sphere physics follows LIGGGHTS-PUBLIC 3.8.0 (`pair gran hertz tangential history`,
 //! `fix wall/gran`, `fix nve/sphere`) operation for operation, as specified in the project's
-//! `shared/docs/sphere-physics.md`; section numbers in comments refer to that document.
+//! `docs/sphere-physics.md`; section numbers in comments refer to that document.
 #![warn(missing_docs)]
 
 pub mod analysis;

@@ -7,7 +7,7 @@ pub mod volumetric;
 
 use crate::Vec3;
 
-/// Options of the sphere contact law that change the physics (sphere-physics.md §9).
+/// Options of the sphere contact law that change the physics (docs/sphere-physics.md §9).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactOptions {
     /// Clamp the normal force at zero (LIGGGHTS `limitForce`, default off).

@@ -111,14 +111,19 @@ pub enum Motion {
     Rigid,
 }
 
+const FIXED: u8 = Motion::Fixed as u8;
+const SPHERE: u8 = Motion::Sphere as u8;
+const RIGID: u8 = Motion::Rigid as u8;
+
 /// How each particle is integrated, and its kick factors, precomputed for one storage order.
 /// The factors are LIGGGHTS's own expressions (`dtfm = dtf / m`, `dtirot = (dtf/0.4)/(r r m)`,
 /// sphere-physics.md §4.2) evaluated once instead of every half step: the same bits, no divisions
 /// in the step loop.
 #[derive(Clone, Debug, Default)]
 pub struct Kick {
-    /// How each particle moves.
-    pub kind: Vec<Motion>,
+    /// How each particle moves: `Motion as u8` (stored as bytes: the loops below dispatch on
+    /// them faster than on the enum).
+    pub kind: Vec<u8>,
     /// dtf / m.
     pub dtfm: Vec<Real>,
     /// (dtf / 0.4) / (r r m) for spheres (unused for rigid bodies).
@@ -143,11 +148,11 @@ impl Kick {
                 Motion::Rigid
             } else {
                 Motion::Sphere
-            });
+            } as u8);
             self.dtfm.push(dtf / p.mass[i]);
             self.dtirot.push(dtfrot / (p.radius[i] * p.radius[i] * p.mass[i]));
         }
-        self.any_rigid = self.kind.contains(&Motion::Rigid);
+        self.any_rigid = self.kind.contains(&RIGID);
     }
 }
 
@@ -174,7 +179,7 @@ pub fn kick_drift(p: &mut Particles, k: &Kick, dt: Real, hold: &[Vec3], limit_sq
     let (bad_v, moved) = translate(p, k, dt, hold, limit_sq, true);
     let bad_w = rotate_rigid(p, k, dt, true);
     let bad = if bad_v || bad_w {
-        (0..p.len()).find(|&i| k.kind[i] != Motion::Fixed && !(p.vel[i].is_finite() && p.omega[i].is_finite()))
+        (0..p.len()).find(|&i| k.kind[i] != FIXED && !(p.vel[i].is_finite() && p.omega[i].is_finite()))
     } else {
         None
     };
@@ -213,7 +218,7 @@ fn translate(p: &mut Particles, k: &Kick, dt: Real, hold: &[Vec3], limit_sq: Rea
         for a in 0..len {
             // new values in registers first: the displacement test must not re-read the store
             let nx = match kind[a] {
-                Motion::Sphere => {
+                SPHERE => {
                     let (mut nv, mut nw) = (v[a], w[a]);
                     if kick_first {
                         nv += dtfm[a] * f[a];
@@ -226,7 +231,7 @@ fn translate(p: &mut Particles, k: &Kick, dt: Real, hold: &[Vec3], limit_sq: Rea
                     t[a] = Vec3::ZERO;
                     x[a] + dt * nv
                 }
-                Motion::Rigid => {
+                RIGID => {
                     // (the torque is used and cleared by the rotation pass)
                     let mut nv = v[a];
                     if kick_first {
@@ -237,7 +242,7 @@ fn translate(p: &mut Particles, k: &Kick, dt: Real, hold: &[Vec3], limit_sq: Rea
                     v[a] = nv;
                     x[a] + dt * nv
                 }
-                Motion::Fixed => {
+                _ => {
                     f[a] = Vec3::ZERO;
                     t[a] = Vec3::ZERO;
                     continue;
@@ -287,7 +292,7 @@ fn rotate_rigid(p: &mut Particles, k: &Kick, dt: Real, kick_first: bool) -> bool
         let mut bad = false;
         for a in 0..q.len() {
             let i = base + a;
-            if k.kind[i] == Motion::Rigid {
+            if k.kind[i] == RIGID {
                 if kick_first {
                     l[a] += dtf * t[a];
                     // where single steps would compute ω = R I⁻¹ Rᵀ L and check it: ω is
@@ -341,12 +346,12 @@ pub fn half_kick(p: &mut Particles, k: &Kick, dt: Real) -> Option<usize> {
         let mut bad = false;
         for a in 0..len {
             let (nv, nw) = match kind[a] {
-                Motion::Sphere => (v[a] + dtfm[a] * f[a], w[a] + dtirot[a] * t[a]),
-                Motion::Rigid => {
+                SPHERE => (v[a] + dtfm[a] * f[a], w[a] + dtirot[a] * t[a]),
+                RIGID => {
                     l[a] += dtf * t[a];
                     (v[a] + dtfm[a] * f[a], angular_velocity(q[a], l[a], inr[a]))
                 }
-                Motion::Fixed => continue,
+                _ => continue,
             };
             v[a] = nv;
             w[a] = nw;
@@ -357,7 +362,7 @@ pub fn half_kick(p: &mut Particles, k: &Kick, dt: Real) -> Option<usize> {
             return None;
         }
         (0..len)
-            .find(|&a| kind[a] != Motion::Fixed && !(v[a].is_finite() && w[a].is_finite()))
+            .find(|&a| kind[a] != FIXED && !(v[a].is_finite() && w[a].is_finite()))
             .map(|a| base + a)
     };
     par::chunked!(

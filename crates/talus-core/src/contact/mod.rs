@@ -2,13 +2,12 @@
 //! contact's own history. One file per law.
 
 pub mod hertz_mindlin;
-pub mod hertz_mindlin_lanes;
 pub mod rolling;
 pub mod volumetric;
 
 use crate::Vec3;
 
-/// Options of the sphere contact law that change the physics (sphere-physics.md §9).
+/// Options of the sphere contact law that change the physics (docs/sphere-physics.md §9).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactOptions {
     /// Clamp the normal force at zero (LIGGGHTS `limitForce`, default off).

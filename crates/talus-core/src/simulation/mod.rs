@@ -31,6 +31,7 @@ pub use state::{RestoreError, SimState};
 pub use stats::{Instability, RunCounters, StageTimers, StepStats, RUNAWAY_OVERLAP};
 
 use crate::contact::{ContactOptions, PairForce};
+use crate::geometry::convex::ClipScratch;
 use crate::integrate;
 use crate::material::{Material, PairTable};
 use crate::math::Aabb;
@@ -156,6 +157,8 @@ pub struct Simulation {
     kick: integrate::Kick,
     /// Force stage scratch: the forces of pairs that reach into a later block.
     pair_buf: Vec<PairForce>,
+    /// Force stage scratch: clipping space for mesh contacts, one per force block.
+    clip: Vec<ClipScratch>,
     /// Sphere pairs go through the batched kernel (set at setup).
     lanes: bool,
     initialized: bool,
@@ -210,6 +213,7 @@ impl Simulation {
             nb: Neighbors::default(),
             kick: integrate::Kick::default(),
             pair_buf: Vec::new(),
+            clip: Vec::new(),
             lanes: false,
             initialized: false,
             stale: false,
@@ -360,9 +364,10 @@ impl Simulation {
         self.compute_forces(false);
     }
 
-    /// The batched sphere kernel covers Hertz–Mindlin without rolling resistance.
+    /// The batched sphere kernel covers Hertz–Mindlin, rolling resistance included, in scenes
+    /// without mesh bodies.
     fn choose_kernels(&mut self) {
-        self.lanes = !self.particles.rigid.iter().any(|&r| r) && !self.pair_params.any_rolling();
+        self.lanes = !self.particles.rigid.iter().any(|&r| r);
     }
 
     fn flag(&mut self, ids: Vec<u64>, reason: String) {

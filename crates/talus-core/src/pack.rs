@@ -86,48 +86,7 @@ pub fn pack(
     for &(c, r) in existing {
         grid.entry(key(c)).or_default().push((c, r));
     }
-    // sampling frame
-    let sample: Box<dyn Fn(&mut Rng) -> Vec3> = match region {
-        Region::Box { min, max } => {
-            let (lo, hi) = (*min + Vec3::splat(radius), *max - Vec3::splat(radius));
-            if lo.x > hi.x || lo.y > hi.y || lo.z > hi.z {
-                return Err(fail(
-                    0,
-                    format!("the box is smaller than one particle (diameter {})", 2.0 * radius),
-                ));
-            }
-            Box::new(move |rng: &mut Rng| {
-                Vec3::new(
-                    lo.x + (hi.x - lo.x) * rng.uniform(),
-                    lo.y + (hi.y - lo.y) * rng.uniform(),
-                    lo.z + (hi.z - lo.z) * rng.uniform(),
-                )
-            })
-        }
-        Region::Cylinder {
-            base,
-            axis,
-            radius: rc,
-            height,
-        } => {
-            let a = axis.normalize();
-            let (u, v) = a.any_orthonormal_pair();
-            let (rr, h) = (rc - radius, height - 2.0 * radius);
-            if rr < 0.0 || h < 0.0 {
-                return Err(fail(
-                    0,
-                    format!("the cylinder is smaller than one particle (diameter {})", 2.0 * radius),
-                ));
-            }
-            let b = *base;
-            Box::new(move |rng: &mut Rng| {
-                let r = rr * rng.uniform().sqrt();
-                let th = 2.0 * std::f64::consts::PI * rng.uniform();
-                let s = radius + h * rng.uniform();
-                b + a * s + u * (r * th.cos()) + v * (r * th.sin())
-            })
-        }
-    };
+    let sample = sampler(region, radius).map_err(|r| fail(0, r))?;
     // random sequential addition jams near a solid fraction of 0.38: a count far beyond that
     // cannot be placed, and is refused before anything is allocated for it
     let volume = region.volume();
@@ -189,6 +148,54 @@ pub fn pack(
         }
     }
     Ok(out)
+}
+
+/// Draws one centre.
+type Sampler = Box<dyn Fn(&mut Rng) -> Vec3>;
+
+/// Uniform samples of the centres that keep a sphere of `radius` inside the region.
+fn sampler(region: &Region, radius: Real) -> Result<Sampler, String> {
+    Ok(match region {
+        Region::Box { min, max } => {
+            let (lo, hi) = (*min + Vec3::splat(radius), *max - Vec3::splat(radius));
+            if lo.x > hi.x || lo.y > hi.y || lo.z > hi.z {
+                return Err(format!(
+                    "the box is smaller than one particle (diameter {})",
+                    2.0 * radius
+                ));
+            }
+            Box::new(move |rng: &mut Rng| {
+                Vec3::new(
+                    lo.x + (hi.x - lo.x) * rng.uniform(),
+                    lo.y + (hi.y - lo.y) * rng.uniform(),
+                    lo.z + (hi.z - lo.z) * rng.uniform(),
+                )
+            })
+        }
+        Region::Cylinder {
+            base,
+            axis,
+            radius: rc,
+            height,
+        } => {
+            let a = axis.normalize();
+            let (u, v) = a.any_orthonormal_pair();
+            let (rr, h) = (rc - radius, height - 2.0 * radius);
+            if rr < 0.0 || h < 0.0 {
+                return Err(format!(
+                    "the cylinder is smaller than one particle (diameter {})",
+                    2.0 * radius
+                ));
+            }
+            let b = *base;
+            Box::new(move |rng: &mut Rng| {
+                let r = rr * rng.uniform().sqrt();
+                let th = 2.0 * std::f64::consts::PI * rng.uniform();
+                let s = radius + h * rng.uniform();
+                b + a * s + u * (r * th.cos()) + v * (r * th.sin())
+            })
+        }
+    })
 }
 
 #[cfg(test)]

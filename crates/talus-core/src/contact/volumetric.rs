@@ -12,16 +12,7 @@ use crate::material::PairParams;
 use crate::math::SQRT_5_6;
 use crate::{Real, Vec3};
 
-/// Measured geometry of one contact region, in world coordinates.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct VolumeContact {
-    /// Overlap volume V° [m³].
-    pub volume: Real,
-    /// Contact centre x_c (centroid of the overlap).
-    pub centre: Vec3,
-    /// Vector area S, from j into i; |S| = A_c.
-    pub area_vector: Vec3,
-}
+pub use crate::geometry::VolumeContact;
 
 /// The bodies' kinematics at a contact: centres of mass, velocities, spins, masses.
 #[derive(Clone, Copy, Debug)]

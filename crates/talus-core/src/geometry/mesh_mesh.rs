@@ -2,7 +2,7 @@
 //! first body's frame (no per-step rebuild of either body's data), returned in world frame.
 
 use super::convex::{overlap_convex_with, ClipScratch, ConvexPolyhedron};
-use crate::contact::volumetric::VolumeContact;
+use super::VolumeContact;
 use crate::{Quat, Vec3};
 
 /// Overlap of body i (polyhedron `a`, centre of mass `xi`, orientation `qi`) with body j.

@@ -2,7 +2,7 @@
 //! in the body frame. The wall's solid side is n̂·(x − p) < 0.
 
 use super::convex::{overlap_halfspace, ClipScratch, ConvexPolyhedron};
-use crate::contact::volumetric::VolumeContact;
+use super::VolumeContact;
 use crate::{Quat, Vec3};
 
 /// Overlap of the body (polyhedron `a` at centre of mass `x`, orientation `q`) with the solid

@@ -8,7 +8,19 @@ pub mod sphere_plane;
 pub mod sphere_sphere;
 
 use crate::simd::SimdReal;
-use crate::Real;
+use crate::{Real, Vec3};
+
+/// Measured geometry of one overlap region of two bodies (or a body and a wall), in world
+/// coordinates: what the volumetric law (docs/volumetric-model.md) needs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VolumeContact {
+    /// Overlap volume V° [m³].
+    pub volume: Real,
+    /// Contact centre x_c (centroid of the overlap).
+    pub centre: Vec3,
+    /// Vector area S, from j into i; |S| = A_c.
+    pub area_vector: Vec3,
+}
 
 /// What a contact law needs to know about one contact (LIGGGHTS's "surface model" output), for
 /// one contact (`N` = [`Real`]) or a batch of lanes (`N` = [`crate::simd::F64x4`]).

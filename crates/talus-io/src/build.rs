@@ -55,6 +55,8 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
     walls(ls, &mut b, &mut errs);
     particles(ls, &mut b, &mut errs);
     output(ls, &mut errs);
+    let mut step_warnings = Vec::new();
+    let nsteps = steps(ls, &mut errs, &mut step_warnings);
     let shape_names = b.shape_names().to_vec();
     let to_input = |e: BuildError| InputError::new(f, e.key, e.message, e.hint);
     let built = match b.build() {
@@ -75,18 +77,71 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
             ));
         }
     }
+    let mut warnings = built.warnings;
+    warnings.extend(step_warnings);
     if !errs.is_empty() {
         return Err(InputErrors(errs));
     }
-    let dt = s.simulation.dt;
     Ok(Built {
         sim: built.sim,
         shape_names,
-        nsteps: (s.simulation.end_time / dt).round() as u64,
-        warnings: built.warnings,
+        nsteps,
+        warnings,
         rayleigh_time: built.rayleigh_time,
         skin: built.skin,
     })
+}
+
+/// Most steps a run may take (step × dt stays exact to about 1e-16 relative).
+pub const MAX_STEPS: f64 = 1e15;
+
+/// The number of steps, round(end_time / dt): an end time that rounds to 0 steps (but is not
+/// 0), or more than [`MAX_STEPS`], is an error; an end time, or an `output.every`, that is not
+/// a multiple of dt gets a warning saying what the run does instead. (dt itself is checked by
+/// the builder.)
+fn steps(ls: &LoadedScene, errs: &mut Vec<InputError>, warnings: &mut Vec<String>) -> u64 {
+    let f: &Path = &ls.path;
+    let (dt, end) = (ls.scene.simulation.dt, ls.scene.simulation.end_time);
+    if !(dt > 0.0 && dt.is_finite() && end >= 0.0 && end.is_finite()) {
+        return 0;
+    }
+    let n = (end / dt).round();
+    let off_grid = |t: f64, k: f64| (k * dt - t).abs() > 1e-9 * t;
+    if n == 0.0 && end > 0.0 {
+        errs.push(InputError::new(
+            f,
+            "simulation.end_time",
+            format!("end time {end:e} s is below half the time step dt = {dt:e} s: the run would take 0 steps"),
+            "raise end_time or lower dt (end_time = 0 runs no step and writes the initial state)",
+        ));
+    } else if n > MAX_STEPS {
+        errs.push(InputError::new(
+            f,
+            "simulation.end_time",
+            format!("end time {end:e} s at dt = {dt:e} s makes {n:.3e} steps, above the limit of {MAX_STEPS:e}"),
+            "lower end_time or raise dt",
+        ));
+        return 0;
+    } else if off_grid(end, n) {
+        warnings.push(format!(
+            "simulation.end_time = {end:e} s is not a multiple of dt = {dt:e} s: the run takes {n} steps and ends at t = {:e} s",
+            n * dt
+        ));
+    }
+    if let Some(ev) = ls.scene.output.every.filter(|e| *e > 0.0 && e.is_finite()) {
+        let k = (ev / dt).round();
+        if k < 1.0 {
+            warnings.push(format!(
+                "output.every = {ev:e} s is below dt = {dt:e} s: a snapshot is written every step"
+            ));
+        } else if off_grid(ev, k) {
+            warnings.push(format!(
+                "output.every = {ev:e} s is not a multiple of dt = {dt:e} s: snapshots every {k} steps ({:e} s)",
+                k * dt
+            ));
+        }
+    }
+    n as u64
 }
 
 /// `[simulation]`, `[domain]`, `[neighbor]`, `[contact]`: the values the builder checks; the end
@@ -190,7 +245,7 @@ fn shapes(ls: &LoadedScene, b: &mut SceneBuilder, errs: &mut Vec<InputError>) {
                         "C_l of eq. 7: 4 for flat faces, 0.55 for spheres",
                     ));
                 }
-                match load_mesh_shape(&ls.resolve(file), *scale, *curvature_factor) {
+                match load_mesh_shape_as(&ls.resolve(file), *scale, *curvature_factor, &key("scale")) {
                     Ok((shape, warns)) => {
                         for w in warns {
                             b.warn(format!("shape '{name}' ({}): {w}", file.display()));
@@ -447,6 +502,16 @@ fn list<S: AsRef<str>>(names: &[S]) -> String {
 
 /// Reads, scales, checks and prepares a mesh shape; repairs made are returned as warnings.
 pub fn load_mesh_shape(path: &Path, scale: f64, curvature_factor: f64) -> Result<(MeshShape, Vec<String>), InputError> {
-    let (mesh, warnings) = crate::stl::read_mesh(path, scale)?;
+    load_mesh_shape_as(path, scale, curvature_factor, "scale")
+}
+
+/// [`load_mesh_shape`] with `scale_key` naming the scale in messages.
+fn load_mesh_shape_as(
+    path: &Path,
+    scale: f64,
+    curvature_factor: f64,
+    scale_key: &str,
+) -> Result<(MeshShape, Vec<String>), InputError> {
+    let (mesh, warnings) = crate::stl::read_mesh_as(path, scale, scale_key)?;
     Ok((MeshShape::new(&mesh, curvature_factor), warnings))
 }

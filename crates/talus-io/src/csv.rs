@@ -37,19 +37,17 @@ const KNOWN: [&str; 18] = [
 
 /// Reads a particle CSV file.
 pub fn read(path: &Path) -> Result<Vec<CsvParticle>, InputError> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        InputError::new(
-            path,
-            "",
-            format!("cannot read the particle file: {e}"),
-            "check the path (relative paths are relative to the scene file)",
-        )
-    })?;
+    let text = crate::text::read(
+        path,
+        "the particle file",
+        "check the path (relative paths are relative to the scene file)",
+    )?;
     parse(&text, path)
 }
 
 /// Parses particle CSV text.
 pub fn parse(text: &str, path: &Path) -> Result<Vec<CsvParticle>, InputError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut lines = text
         .lines()
         .enumerate()

@@ -1,6 +1,8 @@
-//! The output directory of a run (interface.md "Output directory"): `scene.toml`, `stats.csv`,
-//! `trace.csv`, the `vtk/` series, and at the end `final.csv` and `summary.json`.
-//! Rows are sorted by particle id so that files do not depend on storage order.
+//! The output directory of a run (interface.md "Output directory"): `summary.json` (status
+//! `running` from the start), `scene.toml`, `stats.csv`, `trace.csv`, the `vtk/` series, and at
+//! the end `final.csv` and `summary.json` again. The directory is made ready by
+//! [`crate::rundir::prepare`]. Rows are sorted by particle id so that files do not depend on
+//! storage order. Every write error names the file.
 
 use crate::vtk::{self, DataArray, Polygons, PvdSeries};
 use std::fs::File;
@@ -16,10 +18,16 @@ use talus_core::{Simulation, Vec3};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RunStatus {
+    /// The run has started and not ended (written when the run starts).
+    Running,
     /// Every step ran.
     Completed,
     /// Stopped as unstable (exit 3).
     Unstable,
+    /// Stopped by SIGINT or SIGTERM at a step boundary (exit 130).
+    Interrupted,
+    /// Stopped because an output file could not be written (exit 2).
+    Failed,
 }
 
 /// What `summary.json` reports besides the simulation itself.
@@ -35,6 +43,8 @@ pub struct RunInfo {
     pub message: Option<String>,
     /// Seconds spent writing output.
     pub output_seconds: f64,
+    /// Steps the scene asks for (round(end_time / dt)).
+    pub planned_steps: u64,
 }
 
 /// The trace file, its ids, their cached storage indices, and its interval in steps.
@@ -49,16 +59,44 @@ pub struct Output {
     shape_names: Vec<String>,
     walls_file: Option<String>,
     snapshots: usize,
+    last_snapshot: Option<u64>,
 }
 
 fn create(path: &Path) -> io::Result<BufWriter<File>> {
-    File::create(path)
-        .map(BufWriter::new)
-        .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))
+    named(File::create(path).map(BufWriter::new), path)
+}
+
+/// `r` with the path in its error message.
+pub fn named<T>(r: io::Result<T>, path: &Path) -> io::Result<T> {
+    r.map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))
+}
+
+/// Whether `path` exists and is neither a regular file nor a directory (a device such as
+/// /dev/stdout or /dev/full, a pipe): such a path is written in place, never renamed over.
+pub fn is_special(path: &Path) -> bool {
+    std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir())
+}
+
+/// Writes `bytes` to `<path>.tmp`, then renames it to `path`, so that a reader never sees a
+/// half-written file; errors name `path`.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    if is_special(path) {
+        return named(std::fs::write(path, bytes), path);
+    }
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = PathBuf::from(tmp);
+    let r = std::fs::write(&tmp, bytes).and_then(|_| std::fs::rename(&tmp, path));
+    if r.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    named(r, path)
 }
 
 impl Output {
-    /// Creates the directory and the files that grow during the run; writes `scene.toml`.
+    /// Creates the files that grow during the run in `dir` (made ready by
+    /// [`crate::rundir::prepare`]): first `summary.json` (from `running`, status `running`), then
+    /// `scene.toml`, `stats.csv`, `trace.csv` and `vtk/`.
     pub fn create(
         dir: &Path,
         scene_toml: &str,
@@ -66,15 +104,23 @@ impl Output {
         shape_names: &[String],
         trace: Option<(&[u64], u64)>,
         vtk_on: bool,
+        running: &RunInfo,
     ) -> io::Result<Self> {
-        std::fs::create_dir_all(dir).map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", dir.display())))?;
-        std::fs::write(dir.join("scene.toml"), scene_toml)?;
-        let mut stats = create(&dir.join("stats.csv"))?;
-        writeln!(stats, "time,step,particles,removed,contacts,kinetic_energy,max_overlap")?;
+        named(std::fs::create_dir_all(dir), dir)?;
+        write_summary(dir, sim, running)?;
+        let scene_path = dir.join("scene.toml");
+        named(std::fs::write(&scene_path, scene_toml), &scene_path)?;
+        let stats_path = dir.join("stats.csv");
+        let mut stats = create(&stats_path)?;
+        named(
+            writeln!(stats, "time,step,particles,removed,contacts,kinetic_energy,max_overlap"),
+            &stats_path,
+        )?;
         let trace = match trace {
             Some((ids, every)) => {
-                let mut w = create(&dir.join("trace.csv"))?;
-                writeln!(w, "time,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz")?;
+                let path = dir.join("trace.csv");
+                let mut w = create(&path)?;
+                named(writeln!(w, "time,id,x,y,z,vx,vy,vz,wx,wy,wz,fx,fy,fz"), &path)?;
                 Some((w, ids.to_vec(), vec![None; ids.len()], every))
             }
             None => None,
@@ -87,16 +133,27 @@ impl Output {
             shape_names: shape_names.to_vec(),
             walls_file: None,
             snapshots: 0,
+            last_snapshot: None,
         };
         if vtk_on {
             let vdir = dir.join("vtk");
-            std::fs::create_dir_all(&vdir)?;
+            named(std::fs::create_dir_all(&vdir), &vdir)?;
             if !sim.walls().is_empty() {
                 out.write_walls(&vdir, sim)?;
             }
             out.series = Some(PvdSeries::new(vdir.join("particles.pvd")));
         }
         Ok(out)
+    }
+
+    /// The number of snapshots written so far.
+    pub fn snapshots(&self) -> usize {
+        self.snapshots
+    }
+
+    /// The step of the last snapshot, if any.
+    pub fn last_snapshot_step(&self) -> Option<u64> {
+        self.last_snapshot
     }
 
     fn write_walls(&mut self, vdir: &Path, sim: &Simulation) -> io::Result<()> {
@@ -159,7 +216,8 @@ impl Output {
     /// A stats row and, if enabled, a VTK snapshot.
     pub fn snapshot(&mut self, sim: &Simulation) -> io::Result<()> {
         let st = sim.stats();
-        writeln!(
+        let stats_path = self.dir.join("stats.csv");
+        let row = writeln!(
             self.stats,
             "{:?},{},{},{},{},{:?},{:?}",
             tidy(sim.time()),
@@ -169,8 +227,10 @@ impl Output {
             st.contacts,
             sim.particles().kinetic_energy(),
             st.max_overlap
-        )?;
-        self.stats.flush()?;
+        )
+        .and_then(|_| self.stats.flush());
+        named(row, &stats_path)?;
+        self.last_snapshot = Some(sim.step);
         if let Some(series) = &mut self.series {
             let p = &sim.particles();
             let order = Self::id_order(sim);
@@ -238,6 +298,7 @@ impl Output {
             return Ok(());
         }
         let p = &sim.particles();
+        let path = self.dir.join("trace.csv");
         for (k, &id) in ids.iter().enumerate() {
             let idx = match cache[k] {
                 Some(i) if i < p.len() && p.id[i] == id => Some(i),
@@ -246,7 +307,7 @@ impl Output {
             cache[k] = idx;
             if let Some(i) = idx {
                 let (x, v, om, f) = (p.pos[i], p.vel[i], p.omega[i], p.force[i]);
-                writeln!(
+                let row = writeln!(
                     w,
                     "{:?},{},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}",
                     tidy(sim.time()),
@@ -263,25 +324,38 @@ impl Output {
                     f.x,
                     f.y,
                     f.z
-                )?;
+                );
+                named(row, &path)?;
             }
         }
         Ok(())
     }
 
-    /// `final.csv` and `summary.json`; flushes everything.
+    /// Flushes `stats.csv` and `trace.csv`, writes `final.csv` and then `summary.json` (each
+    /// written whole, then renamed into place).
     pub fn finish(&mut self, sim: &Simulation, info: &RunInfo) -> io::Result<()> {
         if let Some((w, ..)) = &mut self.trace {
-            w.flush()?;
+            named(w.flush(), &self.dir.join("trace.csv"))?;
         }
-        self.stats.flush()?;
-        let mut f = create(&self.dir.join("final.csv"))?;
-        writeln!(f, "id,shape,fixed,x,y,z,vx,vy,vz,wx,wy,wz,qw,qx,qy,qz,radius")?;
+        named(self.stats.flush(), &self.dir.join("stats.csv"))?;
+        self.write_final(sim)?;
+        write_summary(&self.dir, sim, info)
+    }
+
+    /// Writes `summary.json` only (e.g. status `failed` after a write error).
+    pub fn summary(&self, sim: &Simulation, info: &RunInfo) -> io::Result<()> {
+        write_summary(&self.dir, sim, info)
+    }
+
+    /// `final.csv`: the current state, by ascending id.
+    pub fn write_final(&self, sim: &Simulation) -> io::Result<()> {
+        use std::fmt::Write as _;
+        let mut f = String::from("id,shape,fixed,x,y,z,vx,vy,vz,wx,wy,wz,qw,qx,qy,qz,radius\n");
         let p = &sim.particles();
         for i in Self::id_order(sim) {
             let (x, v, w) = (p.pos[i], p.vel[i], p.omega[i]);
             let (q, radius) = file_orientation_and_radius(sim, i);
-            writeln!(
+            let _ = writeln!(
                 f,
                 "{},{},{},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}",
                 p.id[i],
@@ -301,43 +375,49 @@ impl Output {
                 q.y,
                 q.z,
                 radius
-            )?;
+            );
         }
-        f.flush()?;
-        let steps = sim.step;
-        let pps = if info.wall_seconds > 0.0 {
-            sim.counters().particle_steps as f64 / info.wall_seconds
-        } else {
-            0.0
-        };
-        let t = &sim.timers();
-        let summary = serde_json::json!({
-            "status": info.status,
-            "message": info.message,
-            "steps": steps,
-            "time": tidy(sim.time()),
-            "particles": sim.particles().len(),
-            "removed": sim.counters().removed,
-            "wall_seconds": info.wall_seconds,
-            "particle_steps_per_second": pps,
-            "threads": info.threads,
-            "version": env!("CARGO_PKG_VERSION"),
-            "particle_steps": sim.counters().particle_steps,
-            "neighbor_rebuilds": sim.counters().rebuilds,
-            "candidate_checks": sim.counters().candidate_checks,
-            "contact_evaluations": sim.counters().contact_evals,
-            "stage_seconds": {
-                "integrate": t.integrate.as_secs_f64(),
-                "neighbor": t.neighbor.as_secs_f64(),
-                "forces": t.forces.as_secs_f64(),
-                "output": info.output_seconds,
-            },
-        });
-        std::fs::write(
-            self.dir.join("summary.json"),
-            serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n",
-        )
+        write_atomic(&self.dir.join("final.csv"), f.as_bytes())
     }
+}
+
+/// `summary.json` for the state `sim` and the run `info`.
+fn write_summary(dir: &Path, sim: &Simulation, info: &RunInfo) -> io::Result<()> {
+    let steps = sim.step;
+    let wall = info.wall_seconds.max(0.0);
+    let pps = if wall > 0.0 {
+        sim.counters().particle_steps as f64 / wall
+    } else {
+        0.0
+    };
+    let t = &sim.timers();
+    let summary = serde_json::json!({
+        "status": info.status,
+        "message": info.message,
+        "steps": steps,
+        "planned_steps": info.planned_steps,
+        "time": tidy(sim.time()),
+        "particles": sim.particles().len(),
+        "removed": sim.counters().removed,
+        "wall_seconds": wall,
+        "particle_steps_per_second": pps,
+        "threads": info.threads,
+        "version": env!("CARGO_PKG_VERSION"),
+        "particle_steps": sim.counters().particle_steps,
+        "neighbor_rebuilds": sim.counters().rebuilds,
+        "candidate_checks": sim.counters().candidate_checks,
+        "contact_evaluations": sim.counters().contact_evals,
+        "stage_seconds": {
+            "integrate": t.integrate.as_secs_f64(),
+            "neighbor": t.neighbor.as_secs_f64(),
+            "forces": t.forces.as_secs_f64(),
+            "output": info.output_seconds.max(0.0),
+        },
+    });
+    write_atomic(
+        &dir.join("summary.json"),
+        (serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n").as_bytes(),
+    )
 }
 
 /// Orientation of particle `i` in the interface's convention (file frame to world) and the

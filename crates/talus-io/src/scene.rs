@@ -375,26 +375,19 @@ impl LoadedScene {
 
 /// Reads a scene file and applies `--set KEY=VALUE` overrides.
 pub fn load(path: &Path, sets: &[String]) -> Result<LoadedScene, InputError> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        InputError::new(
-            path,
-            "",
-            format!("cannot read the scene file: {e}"),
-            "check the path and permissions",
-        )
-    })?;
+    let text = crate::text::read(path, "the scene file", "check the path and permissions")?;
     parse(&text, path, sets)
 }
 
 /// Parses scene text (`path` is used for messages and relative paths).
 pub fn parse(text: &str, path: &Path, sets: &[String]) -> Result<LoadedScene, InputError> {
     let mut doc: toml_edit::DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| {
-        InputError::new(
-            path,
-            "",
-            format!("not valid TOML: {e}"),
-            "fix the syntax at the line shown",
-        )
+        let hint = if e.message().contains("overflow") {
+            "TOML integers are 64-bit: at most 9223372036854775807; write a smaller number"
+        } else {
+            "fix the syntax at the line shown"
+        };
+        InputError::new(path, "", format!("not valid TOML: {e}"), hint)
     })?;
     for s in sets {
         apply_set(&mut doc, s)
@@ -403,6 +396,14 @@ pub fn parse(text: &str, path: &Path, sets: &[String]) -> Result<LoadedScene, In
     let edited = doc.to_string();
     let scene: Scene = toml::from_str(&edited).map_err(|e| {
         let what = e.message().to_string();
+        let src = if sets.is_empty() {
+            String::new()
+        } else {
+            format!(" (after --set {})", sets.join(", --set "))
+        };
+        if let Some(err) = number_type_error(&edited, &what, path, &src) {
+            return err;
+        }
         let line = e
             .span()
             .map(|sp| {
@@ -426,11 +427,6 @@ pub fn parse(text: &str, path: &Path, sets: &[String]) -> Result<LoadedScene, In
             "add the missing key (docs/scene.md lists every key and its default)"
         } else {
             "give the value the type shown (numbers as 1.0 or 1e-6, vectors as [x, y, z])"
-        };
-        let src = if sets.is_empty() {
-            String::new()
-        } else {
-            format!(" (after --set {})", sets.join(", --set "))
         };
         InputError::new(
             path,
@@ -459,6 +455,104 @@ pub fn parse(text: &str, path: &Path, sets: &[String]) -> Result<LoadedScene, In
         base_dir,
         order,
     })
+}
+
+/// A whole-number key given a float (`count = 1e9`) or a negative integer (`count = -5`): serde
+/// names the type and the value but, inside tagged tables, only the table's line. This finds
+/// the key holding that value and names it, its line and the number to write.
+fn number_type_error(text: &str, what: &str, path: &Path, src: &str) -> Option<InputError> {
+    let expects_whole = ["expected usize", "expected u64", "expected u32", "expected an integer"]
+        .iter()
+        .any(|w| what.contains(w));
+    if !expects_whole {
+        return None;
+    }
+    let quoted = what.split('`').nth(1)?;
+    let want: f64 = quoted.parse().ok()?;
+    let float = what.contains("floating point");
+    if !float && !what.contains("integer") {
+        return None;
+    }
+    let doc = toml_edit::Document::parse(text).ok()?;
+    let mut found = Vec::new();
+    find_numbers(doc.as_table(), "", want, float, &mut found);
+    let (key, span) = found.into_iter().next()?;
+    let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
+    let written = text.get(span.clone()).unwrap_or(quoted).trim().to_string();
+    let (message, hint) = if float {
+        let whole = if want.fract() == 0.0 && (0.0..1.8e19).contains(&want) {
+            format!("{key} = {}", want as u64)
+        } else {
+            format!("{key} = 10")
+        };
+        (
+            format!("{key} = {written} is written as a floating-point number, but it must be a whole number{src}"),
+            format!("write a whole number without a decimal point or exponent, e.g. {whole}"),
+        )
+    } else {
+        (
+            format!("{key} = {written} is negative, but it must be a whole number >= 0{src}"),
+            format!("give {key} a value of 0 or more"),
+        )
+    };
+    Some(InputError::new(path, format!("line {line}"), message, hint))
+}
+
+/// Every number equal to `want` (a float when `float`, else an integer) in `table`, with its
+/// dotted key and its span in the text.
+fn find_numbers(
+    table: &dyn toml_edit::TableLike,
+    prefix: &str,
+    want: f64,
+    float: bool,
+    out: &mut Vec<(String, std::ops::Range<usize>)>,
+) {
+    for (k, item) in table.iter() {
+        let key = if prefix.is_empty() {
+            k.to_string()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        match item {
+            toml_edit::Item::Value(v) => find_in_value(v, &key, want, float, out),
+            toml_edit::Item::Table(t) => find_numbers(t, &key, want, float, out),
+            toml_edit::Item::ArrayOfTables(a) => {
+                for (i, t) in a.iter().enumerate() {
+                    find_numbers(t, &format!("{key}[{i}]"), want, float, out);
+                }
+            }
+            toml_edit::Item::None => {}
+        }
+    }
+}
+
+fn find_in_value(
+    v: &toml_edit::Value,
+    key: &str,
+    want: f64,
+    float: bool,
+    out: &mut Vec<(String, std::ops::Range<usize>)>,
+) {
+    let hit = match v {
+        toml_edit::Value::Float(f) => float && *f.value() == want,
+        toml_edit::Value::Integer(i) => !float && *i.value() as f64 == want,
+        toml_edit::Value::InlineTable(t) => {
+            find_numbers(t, key, want, float, out);
+            false
+        }
+        toml_edit::Value::Array(a) => {
+            for (i, x) in a.iter().enumerate() {
+                find_in_value(x, &format!("{key}[{i}]"), want, float, out);
+            }
+            false
+        }
+        _ => false,
+    };
+    if hit {
+        if let Some(span) = v.span() {
+            out.push((key.to_string(), span));
+        }
+    }
 }
 
 /// Applies one `KEY=VALUE`: every table on the path must exist; the last key may be new (the
@@ -598,6 +692,28 @@ material = "glass"
         let bad = MIN.replace("dt = 1e-6", "dt = \"fast\"");
         let msg = parse(&bad, Path::new("s.toml"), &[]).unwrap_err().to_string();
         assert!(msg.contains("line 3") && msg.contains("fix:"), "{msg}");
+        // a whole number written as a float, or negative: the key and its line are named
+        let bad = MIN.replace("count = 10", "count = 1e9");
+        let e = parse(&bad, Path::new("s.toml"), &[]).unwrap_err();
+        assert_eq!(e.location, "line 19", "{e}");
+        assert!(
+            e.message.contains("particles.b.count = 1e9") && e.hint.contains("count = 1000000000"),
+            "{e}"
+        );
+        let e = parse(&MIN.replace("count = 10", "count = -5"), Path::new("s.toml"), &[]).unwrap_err();
+        assert!(e.message.contains("particles.b.count = -5 is negative"), "{e}");
+        let e = parse(MIN, Path::new("s.toml"), &["particles.b.seed=2.5".into()]).unwrap_err();
+        assert!(
+            e.message.contains("particles.b.seed = 2.5") && e.message.contains("--set"),
+            "{e}"
+        );
+        let e = parse(
+            &MIN.replace("count = 10", "count = 99999999999999999999"),
+            Path::new("s.toml"),
+            &[],
+        )
+        .unwrap_err();
+        assert!(e.hint.contains("64-bit"), "{e}");
         let msg = parse("[simulation\n", Path::new("s.toml"), &[])
             .unwrap_err()
             .to_string();

@@ -5,28 +5,95 @@ use crate::error::InputError;
 use std::path::{Path, PathBuf};
 use talus_core::analysis::repose::HeapParticle;
 
-/// Reads the particles of an end state. A directory means its `final.csv`. In a LIGGGHTS dump
-/// (which has no fixed flag) a particle counts as fixed when its velocity is exactly zero, as
-/// for particles left out of the integrator.
-pub fn read_heap(path: &Path) -> Result<Vec<HeapParticle>, InputError> {
-    let file: PathBuf = if path.is_dir() {
+/// Reads the particles of an end state; returns them and warnings to print.
+///
+/// A directory means its `final.csv`, and is refused unless its `summary.json` (when it has
+/// one) says the run completed: a run that is still running, was interrupted or became
+/// unstable has no heap at rest. A `final.csv` named directly is read whatever the status, with
+/// a warning when its `summary.json` says the run did not complete, and refused when the
+/// number of rows differs from the summary's particle count (a truncated copy).
+///
+/// In a LIGGGHTS dump (which has no fixed flag) a particle counts as fixed when its velocity is
+/// exactly zero, as for particles left out of the integrator. A dump of several snapshots
+/// gives the last one; every snapshot must hold the `ITEM: NUMBER OF ATOMS` rows it
+/// announces.
+pub fn read_heap(path: &Path) -> Result<(Vec<HeapParticle>, Vec<String>), InputError> {
+    let is_dir = path.is_dir();
+    let file: PathBuf = if is_dir {
         path.join("final.csv")
     } else {
         path.to_path_buf()
     };
-    let text = std::fs::read_to_string(&file).map_err(|e| {
-        InputError::new(
-            &file,
-            "",
-            format!("cannot read: {e}"),
-            "give a run directory, its final.csv, or a LIGGGHTS dump",
-        )
-    })?;
-    if text.starts_with("ITEM:") {
-        read_dump(&text, &file)
-    } else {
-        read_csv(&text, &file)
+    let summary = file
+        .parent()
+        .map(|d| d.join("summary.json"))
+        .and_then(|s| read_summary(&s));
+    let mut warnings = Vec::new();
+    if let Some((status, _, steps, planned)) = &summary {
+        if status != "completed" {
+            let what = match status.as_str() {
+                "running" => "is still running, or was killed before it finished (no final state yet)".to_string(),
+                "interrupted" => format!(
+                    "was interrupted at step {steps}{}: its final.csv is the state it stopped in, not a heap at rest",
+                    planned.map(|p| format!(" of {p}")).unwrap_or_default()
+                ),
+                s => format!("ended with status \"{s}\": its final.csv is the state it stopped in"),
+            };
+            if is_dir {
+                return Err(InputError::new(
+                    path,
+                    "summary.json",
+                    format!("the run {what}"),
+                    format!(
+                        "run the scene to completion, or give {} to measure that state anyway",
+                        file.display()
+                    ),
+                ));
+            }
+            warnings.push(format!(
+                "{}: the run that wrote it {what} (summary.json)",
+                file.display()
+            ));
+        }
     }
+    let text = crate::text::read(
+        &file,
+        "the end state",
+        "give a run directory, its final.csv, or a LIGGGHTS dump",
+    )?;
+    let parts = if text.trim_start().starts_with("ITEM:") {
+        read_dump(&text, &file)?
+    } else {
+        read_csv(&text, &file)?
+    };
+    if let Some((status, Some(n), ..)) = &summary {
+        if status != "running" && *n != parts.len() as u64 {
+            return Err(InputError::new(
+                &file,
+                "",
+                format!(
+                    "has {} particles but its summary.json says the run ended with {n}: the file is truncated or from another run",
+                    parts.len()
+                ),
+                "run the scene again, or copy the whole run directory",
+            ));
+        }
+    }
+    Ok((parts, warnings))
+}
+
+/// (status, particles, steps, planned steps) of a Talus `summary.json`, if there is one.
+fn read_summary(path: &Path) -> Option<(String, Option<u64>, u64, Option<u64>)> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    v.get("version")?;
+    let status = v.get("status")?.as_str()?.to_string();
+    Some((
+        status,
+        v.get("particles").and_then(|p| p.as_u64()),
+        v.get("steps").and_then(|p| p.as_u64()).unwrap_or(0),
+        v.get("planned_steps").and_then(|p| p.as_u64()),
+    ))
 }
 
 fn read_csv(text: &str, file: &Path) -> Result<Vec<HeapParticle>, InputError> {
@@ -50,30 +117,96 @@ fn read_csv(text: &str, file: &Path) -> Result<Vec<HeapParticle>, InputError> {
         .collect()
 }
 
+/// The last snapshot of a LIGGGHTS text dump: `ITEM: TIMESTEP`, `ITEM: NUMBER OF ATOMS` N,
+/// `ITEM: BOX BOUNDS` (3 lines), `ITEM: ATOMS cols...` and N rows, repeated.
 fn read_dump(text: &str, file: &Path) -> Result<Vec<HeapParticle>, InputError> {
-    let mut lines = text.lines().enumerate();
-    let mut cols: Vec<&str> = Vec::new();
-    for (_, l) in lines.by_ref() {
-        if let Some(rest) = l.strip_prefix("ITEM: ATOMS") {
-            cols = rest.split_whitespace().collect();
-            break;
+    let fix = "the dump is cut short or damaged; write it again (write_dump all custom FILE id x y z vx vy vz radius)";
+    let err = |line: usize, msg: String| InputError::new(file, format!("line {line}"), msg, fix);
+    let lines: Vec<&str> = text.lines().collect();
+    let mut k = 0;
+    let mut last: Option<Vec<HeapParticle>> = None;
+    let mut count: Option<(usize, usize)> = None; // (atoms announced, line)
+    let mut after_atoms = false;
+    while k < lines.len() {
+        let l = lines[k].trim();
+        k += 1;
+        if l.is_empty() {
+            continue;
         }
+        if after_atoms && !l.starts_with("ITEM:") {
+            return Err(err(
+                k,
+                format!("more rows than ITEM: NUMBER OF ATOMS announced: '{}'", short(l)),
+            ));
+        }
+        after_atoms = false;
+        if l.starts_with("ITEM: NUMBER OF ATOMS") {
+            let n = lines.get(k).and_then(|s| s.trim().parse::<usize>().ok());
+            let Some(n) = n else {
+                return Err(err(k + 1, "ITEM: NUMBER OF ATOMS is not followed by a count".into()));
+            };
+            count = Some((n, k));
+            k += 1;
+        } else if let Some(rest) = l.strip_prefix("ITEM: ATOMS") {
+            let Some((n, nline)) = count.take() else {
+                return Err(err(k, "ITEM: ATOMS without an ITEM: NUMBER OF ATOMS before it".into()));
+            };
+            let header = k;
+            let cols: Vec<&str> = rest.split_whitespace().collect();
+            let rows_end = (k + n).min(lines.len());
+            let rows = &lines[k..rows_end];
+            let got = rows.iter().take_while(|r| !r.trim_start().starts_with("ITEM:")).count();
+            if got < n {
+                return Err(err(
+                    header,
+                    format!(
+                        "the snapshot announces {n} atoms (line {nline}) but {got} rows follow ITEM: ATOMS: the dump is truncated"
+                    ),
+                ));
+            }
+            last = Some(dump_rows(&cols, rows, header, file)?);
+            k = rows_end;
+            after_atoms = true;
+        }
+        // TIMESTEP, BOX BOUNDS and other items, and their values: not needed
     }
+    last.ok_or_else(|| {
+        InputError::new(
+            file,
+            "",
+            "the dump has no ITEM: ATOMS section",
+            "dump with: write_dump all custom FILE id x y z vx vy vz radius",
+        )
+    })
+}
+
+fn short(s: &str) -> String {
+    s.chars().take(40).collect()
+}
+
+/// The rows of one `ITEM: ATOMS` section (the header is on line `header`).
+fn dump_rows(cols: &[&str], rows: &[&str], header: usize, file: &Path) -> Result<Vec<HeapParticle>, InputError> {
     let find = |n: &str| cols.iter().position(|c| *c == n);
     let (Some(cx), Some(cy), Some(cz), Some(cr)) = (find("x"), find("y"), find("z"), find("radius")) else {
         return Err(InputError::new(
             file,
-            "ITEM: ATOMS",
+            format!("line {header}"),
             "the dump needs x y z radius columns",
             "dump with: write_dump all custom FILE id x y z vx vy vz radius",
         ));
     };
     let vcols = [find("vx"), find("vy"), find("vz")];
-    let mut out = Vec::new();
-    for (k, l) in lines {
+    let mut out = Vec::with_capacity(rows.len());
+    for (k, l) in rows.iter().enumerate() {
+        let line = header + 1 + k;
         let f: Vec<&str> = l.split_whitespace().collect();
-        if f.is_empty() {
-            continue;
+        if f.len() != cols.len() {
+            return Err(InputError::new(
+                file,
+                format!("line {line}"),
+                format!("{} values for the {} ITEM: ATOMS columns", f.len(), cols.len()),
+                "the dump is cut short or damaged; write it again",
+            ));
         }
         let num = |c: usize| -> Result<f64, InputError> {
             f.get(c)
@@ -82,17 +215,30 @@ fn read_dump(text: &str, file: &Path) -> Result<Vec<HeapParticle>, InputError> {
                 .ok_or_else(|| {
                     InputError::new(
                         file,
-                        format!("line {}", k + 1),
-                        "missing or non-numeric value",
+                        format!("line {line}"),
+                        format!(
+                            "column '{}': '{}' is not a finite number",
+                            cols[c],
+                            f.get(c).unwrap_or(&"")
+                        ),
                         "the dump rows must match the ITEM: ATOMS columns",
                     )
                 })
         };
         let fixed =
             vcols.iter().all(|c| c.is_some()) && vcols.iter().flatten().all(|&c| matches!(num(c), Ok(v) if v == 0.0));
+        let radius = num(cr)?;
+        if radius <= 0.0 {
+            return Err(InputError::new(
+                file,
+                format!("line {line}"),
+                format!("radius {radius} is not positive"),
+                "particle radii must be > 0",
+            ));
+        }
         out.push(HeapParticle {
             pos: [num(cx)?, num(cy)?, num(cz)?],
-            radius: num(cr)?,
+            radius,
             fixed,
         });
     }
@@ -114,6 +260,46 @@ mod tests {
         let v = read_csv(csv, Path::new("final.csv")).unwrap();
         assert!(v[0].fixed);
         assert_eq!(v[0].radius, 0.5);
-        assert!(read_dump("ITEM: ATOMS id x y\n1 0 0\n", Path::new("d")).is_err());
+        assert!(read_dump("ITEM: NUMBER OF ATOMS\n1\nITEM: ATOMS id x y\n1 0 0\n", Path::new("d")).is_err());
+    }
+
+    #[test]
+    fn truncated_dumps_are_refused_with_the_file_and_what_is_missing() {
+        let head = "ITEM: TIMESTEP\n5\nITEM: NUMBER OF ATOMS\n3\nITEM: BOX BOUNDS ff ff ff\n-1 1\n-1 1\n-1 1\nITEM: ATOMS id x y z vx vy vz radius\n";
+        let rows = "1 0 0.1 0 0.01 0 0 0.0125\n2 0 0.0125 0 0 0 0 0.0125\n3 0 0.3 0 0 0 0 0.0125\n";
+        assert_eq!(
+            read_dump(&format!("{head}{rows}"), Path::new("d.txt")).unwrap().len(),
+            3
+        );
+        // cut at a line boundary: one row missing
+        let cut = &rows[..rows.rfind("\n3 ").unwrap() + 1];
+        let e = read_dump(&format!("{head}{cut}"), Path::new("d.txt")).unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            msg.contains("d.txt")
+                && msg.contains("announces 3 atoms")
+                && msg.contains("2 rows")
+                && msg.contains("truncated"),
+            "{msg}"
+        );
+        // cut inside a row
+        let e = read_dump(&format!("{head}{}", &rows[..rows.len() - 12]), Path::new("d.txt")).unwrap_err();
+        assert!(
+            e.to_string().contains("line 12") && e.to_string().contains("values"),
+            "{e}"
+        );
+        // no count, no atoms
+        assert!(read_dump("ITEM: TIMESTEP\n5\n", Path::new("d"))
+            .unwrap_err()
+            .to_string()
+            .contains("no ITEM: ATOMS"));
+        assert!(read_dump("ITEM: ATOMS id x y z radius\n1 0 0 0 1\n", Path::new("d")).is_err());
+        // two snapshots: the last one
+        let two = format!("{head}{rows}{}", format!("{head}{rows}").replace("0 0.3 0", "0 0.5 0"));
+        let v = read_dump(&two, Path::new("d")).unwrap();
+        assert_eq!(v[2].pos[1], 0.5);
+        // the last of two snapshots cut short
+        let e = read_dump(&format!("{head}{rows}{head}{cut}"), Path::new("d")).unwrap_err();
+        assert!(e.to_string().contains("truncated"), "{e}");
     }
 }

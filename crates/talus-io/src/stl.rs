@@ -33,13 +33,63 @@ pub fn read_stl(path: &Path) -> Result<Vec<[Vec3; 3]>, InputError> {
     parse_stl(&bytes, path)
 }
 
+/// Smallest and largest mesh size (bounding-box diagonal, after scaling) that Talus computes
+/// with: volumes, inertias and tolerances stay far from f64 underflow and overflow.
+pub const MESH_SIZE_RANGE: (f64, f64) = (1e-12, 1e12);
+
 /// Reads an STL file, multiplies its coordinates by `scale`, and builds the checked, closed,
 /// outward-oriented mesh; mesh defects become input errors naming the file. Returns the mesh
 /// and the repair warnings.
 pub fn read_mesh(path: &Path, scale: f64) -> Result<(TriMesh, Vec<String>), InputError> {
+    read_mesh_as(path, scale, "scale")
+}
+
+/// [`read_mesh`], with `scale_key` naming the scale in messages (`--scale`,
+/// `shapes.NAME.scale`): a scale that makes the mesh smaller or larger than
+/// [`MESH_SIZE_RANGE`] is blamed on the scale, not on the file.
+pub fn read_mesh_as(path: &Path, scale: f64, scale_key: &str) -> Result<(TriMesh, Vec<String>), InputError> {
     let raw = read_stl(path)?;
+    if let Some(why) = scale_problem(&raw, scale) {
+        let hint = if scale == 1.0 {
+            format!("give the mesh a scale in metres ({scale_key}), e.g. 0.001 for a file in mm")
+        } else {
+            format!("check {scale_key}: e.g. 0.001 for a file in mm, 1 for a file in m")
+        };
+        return Err(InputError::new(path, scale_key, format!("{scale:e} {why}"), hint));
+    }
     let scaled: Vec<[Vec3; 3]> = raw.iter().map(|t| t.map(|v| v * scale)).collect();
     repair::build(&scaled).map_err(|e| mesh_error(path, &e))
+}
+
+/// Why `scale` does not fit the triangles `raw` (see [`MESH_SIZE_RANGE`]), if it does not.
+pub fn scale_problem(raw: &[[Vec3; 3]], scale: f64) -> Option<String> {
+    let (lo, hi) = MESH_SIZE_RANGE;
+    if !(scale > 0.0 && scale.is_finite()) {
+        return Some("is not a positive finite scale".to_string());
+    }
+    let min = raw.iter().flatten().fold(Vec3::splat(f64::INFINITY), |a, b| a.min(*b));
+    let max = raw
+        .iter()
+        .flatten()
+        .fold(Vec3::splat(f64::NEG_INFINITY), |a, b| a.max(*b));
+    let d = (max - min).length();
+    if !(d > 0.0 && d.is_finite()) {
+        return None; // empty or degenerate: the mesh check says what is wrong
+    }
+    let far = min.abs().max(max.abs()).max_element() * scale;
+    let size = d * scale;
+    if (lo..=hi).contains(&size) && far <= hi {
+        return None;
+    }
+    Some(format!(
+        "makes the mesh {size:.3e} across (bounding-box diagonal; {d:.3e} in the file{}), outside the sizes Talus \
+         computes with, {lo:e} to {hi:e}",
+        if far > hi && size <= hi {
+            format!(", and {far:.3e} from the origin")
+        } else {
+            String::new()
+        }
+    ))
 }
 
 /// An input error for a mesh defect found in `path`.

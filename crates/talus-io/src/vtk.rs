@@ -721,6 +721,15 @@ fn write_file_atomic(path: &Path, f: impl FnOnce(&mut BufWriter<File>) -> io::Re
     let file_name = path
         .file_name()
         .ok_or_else(|| invalid(format!("{} is not a file path", path.display())))?;
+    if crate::output::is_special(path) {
+        // a device or a pipe (/dev/stdout): written in place, never replaced by a rename
+        let r = File::create(path).and_then(|file| {
+            let mut w = BufWriter::with_capacity(CHUNK_BYTES, file);
+            f(&mut w)?;
+            w.flush()
+        });
+        return r.map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())));
+    }
     let mut tmp_name = file_name.to_os_string();
     tmp_name.push(".tmp");
     let tmp = path.with_file_name(tmp_name);
@@ -734,7 +743,7 @@ fn write_file_atomic(path: &Path, f: impl FnOnce(&mut BufWriter<File>) -> io::Re
     if result.is_err() {
         let _ = fs::remove_file(&tmp);
     }
-    result
+    result.map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))
 }
 
 #[cfg(test)]

@@ -1,6 +1,7 @@
 //! `talus`: the command line of the Talus DEM engine (contract: docs/interface.md).
 //!
-//! Exit status: 0 success, 2 bad input (scene, CSV, options), 3 run aborted as unstable.
+//! Exit status: 0 success, 2 bad input (scene, CSV, options, output directory), 3 run aborted
+//! as unstable, 130 run interrupted by SIGINT/SIGTERM (state written).
 
 /// `println!` that ignores a closed stdout (e.g. `talus mass X.stl | head -1`) instead of panicking.
 macro_rules! outln {
@@ -10,6 +11,7 @@ macro_rules! outln {
     }};
 }
 
+mod args;
 mod plot;
 mod repose;
 mod run;
@@ -53,8 +55,8 @@ enum Command {
         /// Override one scene value by its dotted path, e.g. --set simulation.dt=1e-5 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
-        /// Worker threads (default: all cores). Results do not depend on it.
-        #[arg(long)]
+        /// Worker threads, 1 to 1024 (default: all cores). Results do not depend on it.
+        #[arg(long, value_name = "N", value_parser = args::threads, allow_hyphen_values = true)]
         threads: Option<usize>,
         /// No progress bar and no summary line.
         #[arg(long)]
@@ -80,7 +82,7 @@ enum Command {
         #[arg(long, value_enum, default_value_t = Axis::Y)]
         axis: Axis,
         /// Base radius for the fixed-base angle (default: from the fixed particles).
-        #[arg(long)]
+        #[arg(long, value_name = "R", value_parser = args::base_radius, allow_hyphen_values = true)]
         base_radius: Option<f64>,
         /// Print JSON.
         #[arg(long)]
@@ -97,10 +99,10 @@ enum Command {
         /// The STL file (ASCII or binary).
         shape: PathBuf,
         /// Density (default 1: volume-weighted properties).
-        #[arg(long, default_value_t = 1.0)]
+        #[arg(long, default_value_t = 1.0, value_name = "RHO", value_parser = args::density, allow_hyphen_values = true)]
         density: f64,
         /// Multiply coordinates by this (e.g. 0.001 for a file in mm).
-        #[arg(long, default_value_t = 1.0)]
+        #[arg(long, default_value_t = 1.0, value_name = "S", value_parser = args::scale, allow_hyphen_values = true)]
         scale: f64,
         /// Print JSON.
         #[arg(long)]
@@ -124,7 +126,7 @@ enum Command {
         /// The STL file.
         shape: PathBuf,
         /// Grid cell size (after --scale).
-        #[arg(long)]
+        #[arg(long, value_name = "H", value_parser = args::cell, allow_hyphen_values = true)]
         cell: f64,
         #[command(flatten)]
         pose: Pose,
@@ -141,7 +143,7 @@ enum Command {
 #[derive(clap::Args, Debug)]
 struct Pose {
     /// Multiply the meshes' coordinates by this (e.g. 0.001 for files in mm).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, value_name = "S", value_parser = args::scale, allow_hyphen_values = true)]
     scale: f64,
     /// Move the (second) body by x,y,z after the rotation.
     #[arg(long, value_parser = shape_cmd::parse_vec3, allow_hyphen_values = true)]

@@ -27,11 +27,33 @@ pub fn repose(
         );
         return 2;
     }
+    if let Some(p) = plot {
+        for input in inputs {
+            let file = if input.is_dir() {
+                input.join("final.csv")
+            } else {
+                input.clone()
+            };
+            if p.exists() && talus_io::rundir::same_file(p, &file) {
+                eprintln!(
+                    "error: --plot {}: is the input {}; the plot would write over it\n  fix: choose another --plot path, e.g. heap.png",
+                    p.display(),
+                    file.display()
+                );
+                return 2;
+            }
+        }
+    }
     let mut series = Vec::new();
     let mut json_out = Vec::new();
     for (k, input) in inputs.iter().enumerate() {
         let parts = match read_heap(input) {
-            Ok(p) => p,
+            Ok((p, warnings)) => {
+                for w in warnings {
+                    eprintln!("warning: {w}");
+                }
+                p
+            }
             Err(e) => {
                 eprintln!("error: {e}");
                 return 2;
@@ -100,7 +122,7 @@ pub fn repose(
             &series,
             "Heap profiles: bin tops, fixed-base cone (thin) and flank fit (thick)",
         ) {
-            eprintln!("error: {e}");
+            eprintln!("error: {e}\n  fix: choose a writable --plot path on a disk with free space");
             return 2;
         }
     }

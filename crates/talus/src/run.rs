@@ -3,10 +3,13 @@
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
 use talus_core::Simulation;
 use talus_io::build::{build, Built};
 use talus_io::output::{Output, RunInfo, RunStatus};
+use talus_io::rundir;
 use talus_io::scene::{self, GroupSec, LoadedScene, ShapeSec, WallSec};
 
 fn load_and_build(scene_path: &Path, sets: &[String]) -> Result<(LoadedScene, Built), u8> {
@@ -74,6 +77,64 @@ fn scene_as_run(ls: &LoadedScene, b: &Built, out: &Path, every: f64) -> String {
     )
 }
 
+/// The files a run reads: the scene, its particle CSVs and STL files (resolved against the
+/// scene's directory). The output directory may hold none of them under a name it writes.
+fn inputs(ls: &LoadedScene) -> Vec<PathBuf> {
+    let mut v = vec![ls.path.clone()];
+    for g in ls.scene.particles.values() {
+        if let GroupSec::File { file, .. } = g {
+            v.push(ls.resolve(file));
+        }
+    }
+    for sh in ls.scene.shapes.values() {
+        if let ShapeSec::Mesh { file, .. } = sh {
+            v.push(ls.resolve(file));
+        }
+    }
+    for w in ls.scene.walls.values() {
+        if let WallSec::Mesh { file, .. } = w {
+            v.push(ls.resolve(file));
+        }
+    }
+    v
+}
+
+/// Set by SIGINT or SIGTERM: the run stops at the next step boundary. A second signal, once
+/// the first is set, exits at once with status 130.
+struct StopFlag {
+    stop: Arc<AtomicBool>,
+    signal: Arc<AtomicUsize>,
+}
+
+impl StopFlag {
+    fn install() -> std::io::Result<StopFlag> {
+        use signal_hook::consts::{SIGINT, SIGTERM};
+        use signal_hook::flag;
+        let f = StopFlag {
+            stop: Arc::new(AtomicBool::new(false)),
+            signal: Arc::new(AtomicUsize::new(0)),
+        };
+        for sig in [SIGINT, SIGTERM] {
+            // order matters: the shutdown sees the flag as it was before this signal
+            flag::register_conditional_shutdown(sig, 130, Arc::clone(&f.stop))?;
+            flag::register_usize(sig, Arc::clone(&f.signal), sig as usize)?;
+            flag::register(sig, Arc::clone(&f.stop))?;
+        }
+        Ok(f)
+    }
+
+    fn is_set(&self) -> bool {
+        self.stop.load(Ordering::Relaxed)
+    }
+
+    fn name(&self) -> &'static str {
+        match self.signal.load(Ordering::Relaxed) as i32 {
+            signal_hook::consts::SIGTERM => "SIGTERM",
+            _ => "SIGINT",
+        }
+    }
+}
+
 pub fn run(
     scene_path: &Path,
     out: Option<PathBuf>,
@@ -104,11 +165,43 @@ pub fn run(
     let pool = match rayon::ThreadPoolBuilder::new().num_threads(nthreads).build() {
         Ok(p) => p,
         Err(e) => {
-            eprintln!("error: cannot start {nthreads} threads: {e}");
+            eprintln!("error: cannot start {nthreads} threads: {e}\n  fix: give a smaller --threads");
             return 2;
         }
     };
+    let option = if out.is_some() { "--out" } else { "output.dir" };
     let out_dir = out.unwrap_or_else(|| ls.scene.output.dir.clone());
+    let prepared = match rundir::prepare(&out_dir, &inputs(&ls), option) {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return 2;
+        }
+    };
+    if !prepared.cleared.is_empty() {
+        eprintln!(
+            "note: {} held an earlier run: removed its {} file(s) ({}{})",
+            out_dir.display(),
+            prepared.cleared.len(),
+            prepared.cleared.iter().take(6).cloned().collect::<Vec<_>>().join(", "),
+            if prepared.cleared.len() > 6 { ", ..." } else { "" }
+        );
+    }
+    if !prepared.kept.is_empty() {
+        eprintln!(
+            "note: {}: kept {} file(s) that Talus did not write ({})",
+            out_dir.display(),
+            prepared.kept.len(),
+            prepared.kept.join(", ")
+        );
+    }
+    let stop = match StopFlag::install() {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: cannot install the SIGINT/SIGTERM handler: {e}");
+            return 2;
+        }
+    };
     let dt = ls.scene.simulation.dt;
     let every = ls
         .scene
@@ -124,14 +217,30 @@ pub fn run(
         .as_ref()
         .map(|t| (t.ids.as_slice(), t.every_steps));
     let text = scene_as_run(&ls, &b, &out_dir, every);
-    let mut output = match Output::create(&out_dir, &text, &b.sim, &b.shape_names, trace, ls.scene.output.vtk) {
+    let nsteps = b.nsteps;
+    let mut info = RunInfo {
+        wall_seconds: 0.0,
+        threads: nthreads,
+        status: RunStatus::Running,
+        message: None,
+        output_seconds: 0.0,
+        planned_steps: nsteps,
+    };
+    let mut output = match Output::create(
+        &out_dir,
+        &text,
+        &b.sim,
+        &b.shape_names,
+        trace,
+        ls.scene.output.vtk,
+        &info,
+    ) {
         Ok(o) => o,
         Err(e) => {
-            eprintln!("error: cannot write the output directory: {e}\n  fix: choose a writable --out directory");
+            eprintln!("error: cannot write the output directory: {e}\n  fix: choose a writable --out directory with free space");
             return 2;
         }
     };
-    let nsteps = b.nsteps;
     let show = !quiet && std::io::stderr().is_terminal();
     let bar = if show {
         let pb = ProgressBar::with_draw_target(Some(nsteps), ProgressDrawTarget::stderr());
@@ -143,50 +252,81 @@ pub fn run(
     } else {
         ProgressBar::hidden()
     };
-    let trace_every = trace.map(|t| t.1).unwrap_or(u64::MAX);
-    let result = pool.install(|| time_loop(&mut b.sim, &mut output, nsteps, every_steps, trace_every, &bar, show));
+    let plan = Plan {
+        nsteps,
+        every_steps,
+        trace_every: trace.map(|t| t.1).unwrap_or(u64::MAX),
+        show,
+    };
+    let result = pool.install(|| time_loop(&mut b.sim, &mut output, &plan, &bar, &stop));
     bar.finish_and_clear();
-    finish(&b, &mut output, result, nthreads, quiet, dt, &out_dir)
+    info.wall_seconds = result.wall;
+    info.output_seconds = result.out_secs;
+    finish(&b, &mut output, result.end, info, quiet, dt, &out_dir, &stop)
 }
 
-/// After the time loop: the last snapshot of an unstable run, summary.json, the closing
-/// message; returns the exit code.
+/// How the time loop ended.
+enum LoopEnd {
+    /// Every step ran, or the simulation became unstable (see `Simulation::instability`).
+    Ran,
+    /// A signal asked to stop.
+    Interrupted,
+    /// An output file could not be written.
+    WriteError(std::io::Error),
+}
+
+/// The time loop's result: how it ended, loop seconds without output, output seconds.
+struct LoopResult {
+    end: LoopEnd,
+    wall: f64,
+    out_secs: f64,
+}
+
+/// After the time loop: the last snapshot of a stopped run, `final.csv`, `summary.json`, the
+/// closing message; returns the exit code.
+#[allow(clippy::too_many_arguments)]
 fn finish(
     b: &Built,
     output: &mut Output,
-    result: std::io::Result<(f64, f64)>,
-    nthreads: usize,
+    end: LoopEnd,
+    mut info: RunInfo,
     quiet: bool,
     dt: f64,
     out_dir: &Path,
+    stop: &StopFlag,
 ) -> u8 {
-    let (wall, out_secs) = match result {
-        Ok(x) => x,
-        Err(e) => {
-            eprintln!("error: writing output: {e}");
-            return 2;
-        }
-    };
     let sim = &b.sim;
-    let unstable = sim.instability().cloned();
-    if unstable.is_some() {
-        // keep what the run had: one last snapshot of the state it stopped in
-        let _ = output.snapshot(sim);
+    if let LoopEnd::WriteError(e) = end {
+        // keep what can be kept: the state reached, and a summary that says why it stopped
+        let _ = output.write_final(sim);
+        return write_failed(output, sim, info, &e);
     }
-    let info = RunInfo {
-        wall_seconds: wall,
-        threads: nthreads,
-        status: if unstable.is_some() {
-            RunStatus::Unstable
-        } else {
-            RunStatus::Completed
-        },
-        message: unstable.as_ref().map(|u| u.reason.clone()),
-        output_seconds: out_secs,
-    };
+    let unstable = sim.instability().cloned();
+    let interrupted = matches!(end, LoopEnd::Interrupted);
+    if (unstable.is_some() || interrupted) && output.last_snapshot_step() != Some(sim.step) {
+        // keep what the run had: one last snapshot of the state it stopped in
+        if let Err(e) = output.snapshot(sim) {
+            let _ = output.write_final(sim);
+            return write_failed(output, sim, info, &e);
+        }
+    }
+    if let Some(u) = &unstable {
+        info.status = RunStatus::Unstable;
+        info.message = Some(u.reason.clone());
+    } else if interrupted {
+        info.status = RunStatus::Interrupted;
+        info.message = Some(format!(
+            "interrupted by {} at step {} of {} (t = {:e} s)",
+            stop.name(),
+            sim.step,
+            info.planned_steps,
+            sim.time()
+        ));
+    } else {
+        info.status = RunStatus::Completed;
+    }
     if let Err(e) = output.finish(sim, &info) {
-        eprintln!("error: writing output: {e}");
-        return 2;
+        return write_failed(output, sim, info, &e);
     }
     if let Some(u) = unstable {
         eprintln!(
@@ -199,6 +339,18 @@ fn finish(
         );
         return 3;
     }
+    if interrupted {
+        eprintln!(
+            "interrupted by {} at step {} of {} (t = {:e} s): the state reached is in {} (final.csv; summary.json status \"interrupted\")",
+            stop.name(),
+            sim.step,
+            info.planned_steps,
+            sim.time(),
+            out_dir.display()
+        );
+        return 130;
+    }
+    let wall = info.wall_seconds;
     if !quiet {
         eprintln!(
             "done: {} steps, {} particles ({} removed), {:.2} s, {:.3e} particle-steps/s, {} thread(s) -> {}",
@@ -207,38 +359,70 @@ fn finish(
             sim.counters().removed,
             wall,
             sim.counters().particle_steps as f64 / wall.max(1e-12),
-            nthreads,
+            info.threads,
             out_dir.display()
         );
     }
     0
 }
 
-/// The time loop: steps in batches up to the next output (snapshot, trace, end), at most
-/// `BATCH` long so that the progress bar moves; within a batch the kicks are fused
-/// (`Simulation::advance`: the same bits as single steps). Returns (loop seconds without
-/// output, output seconds).
-fn time_loop(
-    sim: &mut Simulation,
-    output: &mut Output,
+/// An output file could not be written: `summary.json` (if it still can be) says so with
+/// status `failed`; the message names the file. Exit code 2.
+fn write_failed(output: &Output, sim: &Simulation, mut info: RunInfo, e: &std::io::Error) -> u8 {
+    info.status = RunStatus::Failed;
+    info.message = Some(format!("output could not be written: {e}"));
+    let _ = output.summary(sim, &info);
+    eprintln!(
+        "error: cannot write {e}\n  the run stopped at step {} of {}\n  fix: free disk space or choose a writable --out directory",
+        sim.step, info.planned_steps
+    );
+    2
+}
+
+/// What the time loop does: steps, snapshot and trace intervals (in steps), progress bar.
+struct Plan {
     nsteps: u64,
     every_steps: u64,
     trace_every: u64,
-    bar: &ProgressBar,
     show: bool,
-) -> std::io::Result<(f64, f64)> {
+}
+
+/// The time loop: steps in batches up to the next output (snapshot, trace, end), at most
+/// `BATCH` long so that the progress bar moves and a signal is seen soon; within a batch the
+/// kicks are fused (`Simulation::advance`: the same bits as single steps). Stops at a batch
+/// boundary when `stop` is set or an output file cannot be written.
+fn time_loop(sim: &mut Simulation, output: &mut Output, plan: &Plan, bar: &ProgressBar, stop: &StopFlag) -> LoopResult {
     const BATCH: u64 = 200;
+    let &Plan {
+        nsteps,
+        every_steps,
+        trace_every,
+        show,
+    } = plan;
     let mut out_secs = 0.0;
     sim.setup();
     let t_out = Instant::now();
-    output.snapshot(sim)?;
-    output.trace(sim)?;
+    let first = output.snapshot(sim).and_then(|_| output.trace(sim));
     out_secs += t_out.elapsed().as_secs_f64();
+    if let Err(e) = first {
+        return LoopResult {
+            end: LoopEnd::WriteError(e),
+            wall: 0.0,
+            out_secs,
+        };
+    }
+    // output inside the loop only: the loop's own time is t0.elapsed() less this
+    let mut loop_out = 0.0;
     let t0 = Instant::now();
     let mut last_draw = Instant::now();
     let mut last_step = 0u64;
+    let mut end = LoopEnd::Ran;
     let next_multiple = |s: u64, every: u64| (s / every + 1).saturating_mul(every);
     while sim.step < nsteps {
+        if stop.is_set() {
+            end = LoopEnd::Interrupted;
+            break;
+        }
         let until = nsteps
             .min(next_multiple(sim.step, every_steps))
             .min(next_multiple(sim.step, trace_every))
@@ -248,11 +432,15 @@ fn time_loop(
             break;
         }
         let to = Instant::now();
-        output.trace(sim)?;
-        if sim.step % every_steps == 0 || sim.step == nsteps {
-            output.snapshot(sim)?;
+        let mut r = output.trace(sim);
+        if r.is_ok() && (sim.step % every_steps == 0 || sim.step == nsteps) {
+            r = output.snapshot(sim);
         }
-        out_secs += to.elapsed().as_secs_f64();
+        loop_out += to.elapsed().as_secs_f64();
+        if let Err(e) = r {
+            end = LoopEnd::WriteError(e);
+            break;
+        }
         if show && last_draw.elapsed().as_millis() > 200 {
             let rate = (sim.step - last_step) as f64 / last_draw.elapsed().as_secs_f64();
             bar.set_position(sim.step);
@@ -267,6 +455,10 @@ fn time_loop(
             last_step = sim.step;
         }
     }
-    let wall = t0.elapsed().as_secs_f64() - out_secs;
-    Ok((wall, out_secs))
+    let wall = (t0.elapsed().as_secs_f64() - loop_out).max(0.0);
+    LoopResult {
+        end,
+        wall,
+        out_secs: out_secs + loop_out,
+    }
 }

@@ -14,7 +14,7 @@ fn load(path: &Path, scale: f64) -> Result<TriMesh, u8> {
         eprintln!("error: --scale {scale}: must be positive\n  fix: e.g. --scale 0.001 for a file in mm");
         return Err(2);
     }
-    let (mesh, warnings) = talus_io::stl::read_mesh(path, scale).map_err(|e| {
+    let (mesh, warnings) = talus_io::stl::read_mesh_as(path, scale, "--scale").map_err(|e| {
         eprintln!("error: {e}");
         2u8
     })?;
@@ -22,6 +22,19 @@ fn load(path: &Path, scale: f64) -> Result<TriMesh, u8> {
         eprintln!("warning: {}: {w}", path.display());
     }
     Ok(mesh)
+}
+
+/// Exit code 2, with a message naming `what`, when a result to print is not finite (no NaN or
+/// infinity is ever printed).
+fn finite_outputs(path: &Path, what: &str, values: &[f64]) -> Result<(), u8> {
+    if values.iter().all(|v| v.is_finite()) {
+        return Ok(());
+    }
+    eprintln!(
+        "error: {}: the results overflow the range of f64 (a value is not finite)\n  fix: choose smaller {what}",
+        path.display()
+    );
+    Err(2)
 }
 
 fn fmt3(v: Vec3) -> String {
@@ -38,6 +51,20 @@ pub fn mass(path: &Path, density: f64, scale: f64, json: bool) -> u8 {
         Err(c) => return c,
     };
     let mp = mass_properties(&mesh);
+    if let Err(c) = finite_outputs(
+        path,
+        "--density and --scale",
+        &[
+            mp.volume * density,
+            (mp.inertia * density)
+                .abs()
+                .to_cols_array()
+                .iter()
+                .fold(0.0f64, |a, &b| a.max(b)),
+        ],
+    ) {
+        return c;
+    }
     let inertia = mp.inertia * density;
     let rows = [inertia.row(0), inertia.row(1), inertia.row(2)];
     let moments = mp.principal_moments * density;
@@ -73,40 +100,60 @@ pub fn mass(path: &Path, density: f64, scale: f64, json: bool) -> u8 {
     0
 }
 
-/// Parses "x,y,z".
+/// Numbers separated by commas, each finite.
+fn numbers(s: &str, form: &str) -> Result<Vec<f64>, String> {
+    s.split(',')
+        .map(|x| crate::args::number(x).map_err(|_| format!("'{s}' is not {form} (with finite numbers)")))
+        .collect()
+}
+
+/// `v` scaled so that its largest component is ±1 (keeps the direction of any finite
+/// non-zero vector, however small or large), or `None` for a zero vector.
+fn direction(v: Vec3) -> Option<Vec3> {
+    let m = v.abs().max_element();
+    (m > 0.0).then(|| (v / m).normalize())
+}
+
+/// Parses "x,y,z" (each component at most [`crate::args::MAX_LENGTH`] in size).
 pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
-    let v: Vec<f64> = s
-        .split(',')
-        .map(|x| x.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .map_err(|_| format!("'{s}' is not x,y,z"))?;
-    if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
-        return Err(format!("'{s}' is not three finite numbers x,y,z"));
+    let v = numbers(s, "x,y,z")?;
+    if v.len() != 3 {
+        return Err(format!("'{s}' is not three numbers x,y,z"));
+    }
+    let max = crate::args::MAX_LENGTH;
+    if v.iter().any(|x| x.abs() > max) {
+        return Err(format!("'{s}': each component must lie within ±{max:e}"));
     }
     Ok(Vec3::new(v[0], v[1], v[2]))
 }
 
-/// Parses "ax,ay,az,deg" into a rotation.
+/// Parses "ax,ay,az,deg" into a rotation (any non-zero axis, any finite angle).
 pub fn parse_rotation(s: &str) -> Result<Quat, String> {
-    let v: Vec<f64> = s
-        .split(',')
-        .map(|x| x.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .map_err(|_| format!("'{s}' is not ax,ay,az,deg"))?;
-    if v.len() != 4 || v.iter().any(|x| !x.is_finite()) {
-        return Err(format!("'{s}' is not four finite numbers ax,ay,az,deg"));
+    let v = numbers(s, "ax,ay,az,deg")?;
+    if v.len() != 4 {
+        return Err(format!("'{s}' is not four numbers ax,ay,az,deg"));
     }
-    let axis = Vec3::new(v[0], v[1], v[2]);
-    if axis.length() == 0.0 {
+    let Some(axis) = direction(Vec3::new(v[0], v[1], v[2])) else {
         return Err(format!("'{s}': the rotation axis is zero"));
-    }
-    Ok(Quat::from_axis_angle(axis.normalize(), v[3].to_radians()))
+    };
+    // reduce the angle first: to_radians of a huge angle is still finite, but sin/cos of it
+    // lose every digit; the turn it describes is the angle modulo 360
+    Ok(Quat::from_axis_angle(axis, v[3].rem_euclid(360.0).to_radians()))
 }
 
 pub fn lambda(path: &Path, cell: f64, scale: f64, translate: Vec3, rotate: Quat, out: &Path, json: bool) -> u8 {
     if !(cell > 0.0 && cell.is_finite()) {
         eprintln!(
             "error: --cell {cell}: must be positive\n  fix: give the grid cell size in the units of the (scaled) mesh"
+        );
+        return 2;
+    }
+    if out.exists() && talus_io::rundir::same_file(out, path) {
+        eprintln!(
+            "error: --out {}: is the input mesh {}; lambda would write over it\n  fix: choose another --out path, e.g. {}",
+            out.display(),
+            path.display(),
+            path.with_extension("vti").display()
         );
         return 2;
     }
@@ -119,15 +166,18 @@ pub fn lambda(path: &Path, cell: f64, scale: f64, translate: Vec3, rotate: Quat,
     let posed = mesh.map(|v| c + rotate * (v - c) + translate);
     let mp = mass_properties(&posed);
     let (lo, hi) = posed.bounds();
-    let grid = Grid::covering(lo, hi, cell);
-    let n = grid.cell_count();
-    if n > 200_000_000 {
-        eprintln!("error: --cell {cell}: the grid would have {n} cells\n  fix: use a larger cell size");
+    if let Err(msg) = check_grid(lo, hi, cell) {
+        eprintln!("error: --cell {cell:e}: {msg}");
         return 2;
     }
+    let grid = Grid::covering(lo, hi, cell);
     let lam = volume_fractions(&posed, &grid);
     let h3 = cell * cell * cell;
     let sum: f64 = lam.iter().sum::<f64>() * h3;
+    let rel = (sum - mp.volume) / mp.volume;
+    if let Err(c) = finite_outputs(path, "--scale, --translate or a larger --cell", &[sum, mp.volume, rel]) {
+        return c;
+    }
     if let Err(e) = write_image_vti_file(
         out,
         grid.origin.to_array(),
@@ -138,13 +188,9 @@ pub fn lambda(path: &Path, cell: f64, scale: f64, translate: Vec3, rotate: Quat,
             data: &lam,
         }],
     ) {
-        eprintln!(
-            "error: cannot write {}: {e}\n  fix: choose a writable --out path",
-            out.display()
-        );
+        eprintln!("error: cannot write {e}\n  fix: choose a writable --out path on a disk with free space");
         return 2;
     }
-    let rel = (sum - mp.volume) / mp.volume;
     if json {
         let v = serde_json::json!({
             "cells": grid.dims, "origin": grid.origin.to_array(), "cell": cell,
@@ -167,6 +213,38 @@ pub fn lambda(path: &Path, cell: f64, scale: f64, translate: Vec3, rotate: Quat,
     0
 }
 
+/// Largest grid `talus lambda` makes (interface.md).
+pub const MAX_GRID_CELLS: f64 = 2e8;
+
+/// Checks the grid of cubic cells of size `cell` covering `lo..hi` before it is made: at
+/// most [`MAX_GRID_CELLS`] cells, a cell at most 1000 times the box's size (a cell volume
+/// that stays finite), and coordinates at most 1e15 cells from the origin (so that cell
+/// indices are exact).
+fn check_grid(lo: Vec3, hi: Vec3, cell: f64) -> Result<(), String> {
+    let ext = hi - lo;
+    let size = ext.length();
+    if cell > 1e3 * size {
+        return Err(format!(
+            "a cell is more than 1000 times the size of the posed mesh ({size:.3e} across)\n  fix: use a cell smaller than the mesh, e.g. --cell {:.1e}",
+            size / 50.0
+        ));
+    }
+    let n: f64 = (0..3).map(|a| (ext[a] / cell).ceil().max(1.0) + 2.0).product();
+    if n > MAX_GRID_CELLS {
+        let suggest = cell * (n / MAX_GRID_CELLS).cbrt() * 1.01;
+        return Err(format!(
+            "the grid would have about {n:.3e} cells, above the limit of {MAX_GRID_CELLS:e}\n  fix: use a larger cell, at least --cell {suggest:.3e}"
+        ));
+    }
+    let far = lo.abs().max(hi.abs()).max_element();
+    if far / cell > 1e15 {
+        return Err(format!(
+            "the mesh lies {far:.3e} from the origin, more than 1e15 cells away (cell indices would not be exact)\n  fix: use a larger --cell, or translate the mesh nearer to the origin"
+        ));
+    }
+    Ok(())
+}
+
 /// The first argument of `talus overlap`: a mesh file or a solid half-space.
 #[derive(Clone, Debug)]
 pub enum OverlapA {
@@ -181,20 +259,23 @@ pub fn parse_overlap_a(s: &str) -> Result<OverlapA, String> {
     match s.strip_prefix("plane:") {
         None => Ok(OverlapA::Mesh(s.into())),
         Some(rest) => {
-            let v: Vec<f64> = rest
-                .split(',')
-                .map(|x| x.trim().parse::<f64>())
-                .collect::<Result<_, _>>()
-                .map_err(|_| format!("'{s}' is not plane:nx,ny,nz,d"))?;
-            if v.len() != 4 || v.iter().any(|x| !x.is_finite()) {
+            let v = numbers(rest, "plane:nx,ny,nz,d")
+                .map_err(|_| format!("'{s}' is not plane:nx,ny,nz,d with four finite numbers"))?;
+            if v.len() != 4 {
                 return Err(format!("'{s}' is not plane:nx,ny,nz,d with four finite numbers"));
             }
             let n = Vec3::new(v[0], v[1], v[2]);
-            let len = n.length();
-            if len == 0.0 {
+            let Some(unit) = direction(n) else {
                 return Err(format!("'{s}': the plane normal is zero"));
+            };
+            // n·x < d  <=>  unit·x < d / |n|, with |n| = m |n/m| computed without overflow
+            let m = n.abs().max_element();
+            let d = (v[3] / m) / (n / m).length();
+            let max = crate::args::MAX_LENGTH;
+            if d.is_nan() || d.abs() > max {
+                return Err(format!("'{s}': the plane lies {d:e} from the origin, beyond ±{max:e}"));
             }
-            Ok(OverlapA::Plane(n / len, v[3] / len))
+            Ok(OverlapA::Plane(unit, d))
         }
     }
 }
@@ -245,6 +326,12 @@ pub fn overlap(a: &OverlapA, b_path: &Path, scale: f64, translate: Vec3, rotate:
         }
     };
     let regions: Vec<_> = region.into_iter().filter(|r| r.0 > 0.0 && r.3 > 0.0).collect();
+    for (v, c, n, a) in &regions {
+        let vals = [*v, *a, c.x, c.y, c.z, n.x, n.y, n.z];
+        if let Err(code) = finite_outputs(b_path, "--scale or --translate", &vals) {
+            return code;
+        }
+    }
     if json {
         let list: Vec<_> = regions
             .iter()

@@ -132,8 +132,8 @@ impl MeshError {
                 p(example.1)
             ),
             MeshError::ZeroVolume { volume, example } => format!(
-                "mesh encloses no volume (signed volume {volume:e}): the closed surface through {} is flat or \
-                 folds back onto itself",
+                "mesh encloses no volume (signed volume {volume:e}): the closed surface through {} is flat, or \
+                 it intersects itself so that the volumes it encloses cancel out",
                 p(*example)
             ),
         }
@@ -162,7 +162,9 @@ impl MeshError {
                     .to_string()
             }
             MeshError::ZeroVolume { .. } => {
-                "give the body thickness: a particle must enclose a volume (Blender: Solidify modifier)".to_string()
+                "a particle must enclose a volume: give a flat body thickness (Blender: Solidify modifier), and \
+                 remove self-intersections (Blender: 3D-Print Toolbox > Intersections)"
+                    .to_string()
             }
         }
     }

@@ -32,14 +32,22 @@ pub fn check(scene_path: &Path, sets: &[String]) -> u8 {
                 eprintln!("warning: {w}");
             }
             let dt = ls.scene.simulation.dt;
+            // no particle (or none that moves): no Rayleigh time to compare with, and no inf printed
+            let rayleigh = if b.rayleigh_time.is_finite() && b.rayleigh_time > 0.0 {
+                format!(
+                    "{:.1} % of the Rayleigh time {:.3e} s",
+                    100.0 * dt / b.rayleigh_time,
+                    b.rayleigh_time
+                )
+            } else {
+                "no particle to take a Rayleigh time from".to_string()
+            };
             outln!(
-                "ok: {} particles, {} walls, {} steps of dt = {:e} s ({:.1} % of the Rayleigh time {:.3e} s), skin {:.3e} m",
+                "ok: {} particles, {} walls, {} steps of dt = {:e} s ({rayleigh}), skin {:.3e} m",
                 b.sim.particles().len(),
                 b.sim.walls().len(),
                 b.nsteps,
                 dt,
-                100.0 * dt / b.rayleigh_time,
-                b.rayleigh_time,
                 b.skin
             );
             0

@@ -467,6 +467,21 @@ fn end_time_below_dt_is_refused_and_wall_seconds_is_never_negative() {
 }
 
 #[test]
+fn check_prints_no_infinity_for_a_scene_without_particles() {
+    let d = tmp("empty");
+    let text = std::fs::read_to_string(file_scene(&d, "s.toml", "p.csv", "")).unwrap();
+    let cut = &text[..text.find("[particles.col]").unwrap()];
+    std::fs::write(d.join("empty.toml"), cut).unwrap();
+    let o = run(&["check", d.join("empty.toml").to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.starts_with("ok: 0 particles") && !out.contains("inf") && !out.contains("NaN"),
+        "{out}"
+    );
+}
+
+#[test]
 fn text_files_with_a_bom_are_read_and_other_encodings_are_named() {
     let d = tmp("encoding");
     std::fs::write(d.join("bom.csv"), format!("\u{feff}{CSV}")).unwrap();

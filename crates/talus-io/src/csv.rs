@@ -103,8 +103,20 @@ impl Header {
         let mut index = [usize::MAX; 18];
         for (k, c) in cols.iter().enumerate() {
             let Some(pos) = KNOWN.iter().position(|n| n == c) else {
+                if cols.len() == 1 && (c.contains(';') || c.contains('\t')) {
+                    return Err((
+                        format!("the header '{}' is not separated by commas", c.escape_debug()),
+                        "separate the columns with commas (spreadsheets: export as CSV, comma-separated)",
+                    ));
+                }
+                // invisible characters (a no-break space, a zero-width space) are shown escaped
+                let shown = if c.chars().all(|ch| ch.is_ascii_graphic()) {
+                    c.clone()
+                } else {
+                    format!("{} (has invisible or non-ASCII characters)", c.escape_debug())
+                };
                 return Err((
-                    format!("unknown column '{c}'"),
+                    format!("unknown column '{shown}'"),
                     "columns are id,x,y,z and optionally vx,vy,vz,wx,wy,wz,diameter,fixed,qw,qx,qy,qz",
                 ));
             };
@@ -253,6 +265,12 @@ mod tests {
     }
 
     #[test]
+    fn a_byte_order_mark_is_not_part_of_the_first_column() {
+        let v = p("\u{feff}id,x,y,z\n1,0,0,0\n").unwrap();
+        assert_eq!(v[0].id, 1);
+    }
+
+    #[test]
     fn reads_required_and_optional_columns() {
         let v =
             p("# comment\nid,x,y,z,diameter,fixed,vx\n1,0.1,0.2,0.3,0.025,0,1.5\n\n2, 1e-3 ,0,0,0.02,1,0\n").unwrap();
@@ -283,6 +301,9 @@ mod tests {
             ("id,x,y,z,qw,qx\n1,0,0,0,1,0\n", "line 1", "quaternion"),
             ("id,x,y,z,qw,qx,qy,qz\n1,0,0,0,2,0,0,0\n", "line 2", "norm"),
             ("", "", "empty"),
+            ("id;x;y;z\n1;0;0;0\n", "line 1", "not separated by commas"),
+            ("id\tx\ty\tz\n1\t0\t0\t0\n", "line 1", "not separated by commas"),
+            ("id,x,y,z\u{200b}\n1,0,0,0\n", "line 1", "z\\u{200b}"),
         ];
         for (text, loc, what) in cases {
             let e = p(text).unwrap_err();

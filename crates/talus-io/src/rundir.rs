@@ -214,6 +214,14 @@ pub fn prepare(dir: &Path, inputs: &[PathBuf], option: &str) -> Result<Prepared,
                     format!("{fix}, or move those files away"),
                 ));
             }
+            if let Some(pid) = running_talus(dir) {
+                return Err(InputError::new(
+                    dir,
+                    "",
+                    format!("another talus run (process {pid}) is writing to this directory now"),
+                    format!("wait for it to finish (or stop it with Ctrl-C or kill -INT {pid}), or {fix}"),
+                ));
+            }
             for (name, p) in &entries {
                 let meta = p.symlink_metadata().map_err(|e| io_refusal(p, &e, &fix))?;
                 let r = if meta.is_dir() {
@@ -246,8 +254,10 @@ pub fn prepare(dir: &Path, inputs: &[PathBuf], option: &str) -> Result<Prepared,
         &marker,
         format!(
             "This directory holds the output of one `talus run` (talus {}).\n\
+             pid = {}\n\
              A new run into it first removes the files the previous run wrote here:\n{}\n",
             env!("CARGO_PKG_VERSION"),
+            std::process::id(),
             RUN_FILES
                 .iter()
                 .chain(RUN_DIRS.iter())
@@ -258,6 +268,26 @@ pub fn prepare(dir: &Path, inputs: &[PathBuf], option: &str) -> Result<Prepared,
     )
     .map_err(|e| io_refusal(&marker, &e, &fix))?;
     Ok(prepared)
+}
+
+/// The process id of a talus run that is writing to `dir` now: its `summary.json` says
+/// `running` and the process named in the marker is alive and is talus (Linux: /proc).
+fn running_talus(dir: &Path) -> Option<u32> {
+    let summary = std::fs::read_to_string(dir.join("summary.json")).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&summary).ok()?;
+    if v.get("status")?.as_str()? != "running" {
+        return None;
+    }
+    let marker = std::fs::read_to_string(dir.join(MARKER)).ok()?;
+    let pid: u32 = marker
+        .lines()
+        .find_map(|l| l.strip_prefix("pid = "))
+        .and_then(|p| p.trim().parse().ok())?;
+    if pid == std::process::id() {
+        return None;
+    }
+    let cmdline = std::fs::read(format!("/proc/{pid}/cmdline")).ok()?;
+    String::from_utf8_lossy(&cmdline).contains("talus").then_some(pid)
 }
 
 fn io_refusal(path: &Path, e: &std::io::Error, fix: &str) -> InputError {

@@ -13,7 +13,7 @@ pub fn read(path: &Path, what: &str, hint: &str) -> Result<String, InputError> {
 
 /// The bytes of a text file as UTF-8, without a leading byte-order mark. UTF-16 (by its
 /// byte-order mark) and bytes that are not UTF-8 (Latin-1, Windows-1252, ...) are errors
-/// naming the line and the byte.
+/// naming the line and the byte. Line ends may be LF, CRLF or CR alone.
 pub fn decode(mut bytes: Vec<u8>, path: &Path) -> Result<String, InputError> {
     const FIX: &str = "save the file as UTF-8 (in most editors: Save As, encoding UTF-8)";
     if bytes.starts_with(b"\xEF\xBB\xBF") {
@@ -27,7 +27,7 @@ pub fn decode(mut bytes: Vec<u8>, path: &Path) -> Result<String, InputError> {
             FIX,
         ));
     }
-    String::from_utf8(bytes).map_err(|e| {
+    let text = String::from_utf8(bytes).map_err(|e| {
         let bytes = e.as_bytes();
         let at = e.utf8_error().valid_up_to();
         let line = 1 + bytes[..at].iter().filter(|&&b| b == b'\n').count();
@@ -44,7 +44,12 @@ pub fn decode(mut bytes: Vec<u8>, path: &Path) -> Result<String, InputError> {
             format!("byte 0x{b:02X} is not valid UTF-8{guess}"),
             FIX,
         )
-    })
+    })?;
+    // old Mac line ends (CR alone): as LF, so that lines are numbered and split as shown
+    if text.contains('\r') && !text.contains('\n') {
+        return Ok(text.replace('\r', "\n"));
+    }
+    Ok(text)
 }
 
 #[cfg(test)]
@@ -59,6 +64,7 @@ mod tests {
         assert_eq!(e.location, "line 2, byte 6");
         assert!(e.message.contains("0xE9") && e.message.contains("'é'"), "{e}");
         assert!(e.to_string().contains("f.csv") && e.hint.contains("UTF-8"), "{e}");
+        assert_eq!(decode(b"id,x\r1,2\r".to_vec(), p).unwrap(), "id,x\n1,2\n");
         let e = decode(b"\xFF\xFEi\0d\0".to_vec(), p).unwrap_err();
         assert!(e.message.contains("UTF-16"), "{e}");
     }

@@ -15,12 +15,12 @@ pub fn repose(
 ) -> u8 {
     if let Some(r) = base_radius {
         if !(r > 0.0 && r.is_finite()) {
-            eprintln!("error: --base-radius {r}: must be a positive length\n  fix: give the base radius in m, e.g. --base-radius 0.3");
+            errln!("error: --base-radius {r}: must be a positive length\n  fix: give the base radius in m, e.g. --base-radius 0.3");
             return 2;
         }
     }
     if !labels.is_empty() && labels.len() != inputs.len() {
-        eprintln!(
+        errln!(
             "error: --label given {} times for {} inputs\n  fix: give one label per input, or none",
             labels.len(),
             inputs.len()
@@ -35,7 +35,7 @@ pub fn repose(
                 input.clone()
             };
             if p.exists() && talus_io::rundir::same_file(p, &file) {
-                eprintln!(
+                errln!(
                     "error: --plot {}: is the input {}; the plot would write over it\n  fix: choose another --plot path, e.g. heap.png",
                     p.display(),
                     file.display()
@@ -50,19 +50,19 @@ pub fn repose(
         let parts = match read_heap(input) {
             Ok((p, warnings)) => {
                 for w in warnings {
-                    eprintln!("warning: {w}");
+                    errln!("warning: {w}");
                 }
                 p
             }
             Err(e) => {
-                eprintln!("error: {e}");
+                errln!("error: {e}");
                 return 2;
             }
         };
         let m = match repose_metrics(&parts, ax, base_radius) {
             Ok(m) => m,
             Err(e) => {
-                eprintln!(
+                errln!(
                     "error: {}: {e}\n  fix: the state must hold a heap of free particles above y = 0",
                     input.display()
                 );
@@ -122,7 +122,7 @@ pub fn repose(
             &series,
             "Heap profiles: bin tops, fixed-base cone (thin) and flank fit (thick)",
         ) {
-            eprintln!("error: {e}\n  fix: choose a writable --plot path on a disk with free space");
+            errln!("error: {e}\n  fix: choose a writable --plot path on a disk with free space");
             return 2;
         }
     }

@@ -14,11 +14,11 @@ use talus_io::scene::{self, GroupSec, LoadedScene, ShapeSec, WallSec};
 
 fn load_and_build(scene_path: &Path, sets: &[String]) -> Result<(LoadedScene, Built), u8> {
     let ls = scene::load(scene_path, sets).map_err(|e| {
-        eprintln!("error: {e}");
+        errln!("error: {e}");
         2u8
     })?;
     let built = build(&ls).map_err(|e| {
-        eprintln!("{e}");
+        errln!("{e}");
         2u8
     })?;
     Ok((ls, built))
@@ -29,7 +29,7 @@ pub fn check(scene_path: &Path, sets: &[String]) -> u8 {
         Err(c) => c,
         Ok((ls, b)) => {
             for w in &b.warnings {
-                eprintln!("warning: {w}");
+                errln!("warning: {w}");
             }
             let dt = ls.scene.simulation.dt;
             // no particle (or none that moves): no Rayleigh time to compare with, and no inf printed
@@ -152,12 +152,12 @@ pub fn run(
     resume: Option<PathBuf>,
 ) -> u8 {
     if let Some(r) = resume {
-        eprintln!("error: --resume {}: checkpoints are not supported by this version of Talus yet\n  fix: run the scene from its start", r.display());
+        errln!("error: --resume {}: checkpoints are not supported by this version of Talus yet\n  fix: run the scene from its start", r.display());
         return 2;
     }
     let nthreads = match threads {
         Some(0) => {
-            eprintln!("error: --threads 0: need at least one thread\n  fix: give --threads 1 or more, or leave it out to use all cores");
+            errln!("error: --threads 0: need at least one thread\n  fix: give --threads 1 or more, or leave it out to use all cores");
             return 2;
         }
         Some(n) => n,
@@ -168,12 +168,12 @@ pub fn run(
         Err(c) => return c,
     };
     for w in &b.warnings {
-        eprintln!("warning: {w}");
+        errln!("warning: {w}");
     }
     let pool = match rayon::ThreadPoolBuilder::new().num_threads(nthreads).build() {
         Ok(p) => p,
         Err(e) => {
-            eprintln!("error: cannot start {nthreads} threads: {e}\n  fix: give a smaller --threads");
+            errln!("error: cannot start {nthreads} threads: {e}\n  fix: give a smaller --threads");
             return 2;
         }
     };
@@ -182,12 +182,12 @@ pub fn run(
     let prepared = match rundir::prepare(&out_dir, &inputs(&ls), option) {
         Ok(p) => p,
         Err(e) => {
-            eprintln!("error: {e}");
+            errln!("error: {e}");
             return 2;
         }
     };
     if !prepared.cleared.is_empty() {
-        eprintln!(
+        errln!(
             "note: {} held an earlier run: removed its {} file(s) ({}{})",
             out_dir.display(),
             prepared.cleared.len(),
@@ -196,7 +196,7 @@ pub fn run(
         );
     }
     if !prepared.kept.is_empty() {
-        eprintln!(
+        errln!(
             "note: {}: kept {} file(s) that Talus did not write ({})",
             out_dir.display(),
             prepared.kept.len(),
@@ -206,7 +206,7 @@ pub fn run(
     let stop = match StopFlag::install() {
         Ok(s) => s,
         Err(e) => {
-            eprintln!("error: cannot install the SIGINT/SIGTERM handler: {e}");
+            errln!("error: cannot install the SIGINT/SIGTERM handler: {e}");
             return 2;
         }
     };
@@ -245,7 +245,7 @@ pub fn run(
     ) {
         Ok(o) => o,
         Err(e) => {
-            eprintln!("error: cannot write the output directory: {e}\n  fix: choose a writable --out directory with free space");
+            errln!("error: cannot write the output directory: {e}\n  fix: choose a writable --out directory with free space");
             return 2;
         }
     };
@@ -337,7 +337,7 @@ fn finish(
         return write_failed(output, sim, info, &e);
     }
     if let Some(u) = unstable {
-        eprintln!(
+        errln!(
             "error: run aborted as unstable at step {} (t = {:e} s), particle(s) {:?}: {}\n  the state at that step is in {}\n  fix: lower simulation.dt or check the initial overlaps and velocities",
             u.step,
             u.step as f64 * dt,
@@ -348,7 +348,7 @@ fn finish(
         return 3;
     }
     if interrupted {
-        eprintln!(
+        errln!(
             "interrupted by {} at step {} of {} (t = {:e} s): the state reached is in {} (final.csv; summary.json status \"interrupted\")",
             stop.name(),
             sim.step,
@@ -360,7 +360,7 @@ fn finish(
     }
     let wall = info.wall_seconds;
     if !quiet {
-        eprintln!(
+        errln!(
             "done: {} steps, {} particles ({} removed), {:.2} s, {:.3e} particle-steps/s, {} thread(s) -> {}",
             sim.step,
             sim.particles().len(),
@@ -380,7 +380,7 @@ fn write_failed(output: &Output, sim: &Simulation, mut info: RunInfo, e: &std::i
     info.status = RunStatus::Failed;
     info.message = Some(format!("output could not be written: {e}"));
     let _ = output.summary(sim, &info);
-    eprintln!(
+    errln!(
         "error: cannot write {e}\n  the run stopped at step {} of {}\n  fix: free disk space or choose a writable --out directory",
         sim.step, info.planned_steps
     );

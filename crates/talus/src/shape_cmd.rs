@@ -11,15 +11,15 @@ use talus_io::vtk::{write_image_vti_file, DataArray};
 /// Reads, scales and checks a mesh; prints the repairs as warnings. Exit code 2 on failure.
 fn load(path: &Path, scale: f64) -> Result<TriMesh, u8> {
     if !(scale > 0.0 && scale.is_finite()) {
-        eprintln!("error: --scale {scale}: must be positive\n  fix: e.g. --scale 0.001 for a file in mm");
+        errln!("error: --scale {scale}: must be positive\n  fix: e.g. --scale 0.001 for a file in mm");
         return Err(2);
     }
     let (mesh, warnings) = talus_io::stl::read_mesh_as(path, scale, "--scale").map_err(|e| {
-        eprintln!("error: {e}");
+        errln!("error: {e}");
         2u8
     })?;
     for w in warnings {
-        eprintln!("warning: {}: {w}", path.display());
+        errln!("warning: {}: {w}", path.display());
     }
     Ok(mesh)
 }
@@ -30,7 +30,7 @@ fn finite_outputs(path: &Path, what: &str, values: &[f64]) -> Result<(), u8> {
     if values.iter().all(|v| v.is_finite()) {
         return Ok(());
     }
-    eprintln!(
+    errln!(
         "error: {}: the results overflow the range of f64 (a value is not finite)\n  fix: choose smaller {what}",
         path.display()
     );
@@ -43,7 +43,7 @@ fn fmt3(v: Vec3) -> String {
 
 pub fn mass(path: &Path, density: f64, scale: f64, json: bool) -> u8 {
     if !(density > 0.0 && density.is_finite()) {
-        eprintln!("error: --density {density}: must be positive\n  fix: give the density in kg/m3");
+        errln!("error: --density {density}: must be positive\n  fix: give the density in kg/m3");
         return 2;
     }
     let mesh = match load(path, scale) {
@@ -143,13 +143,13 @@ pub fn parse_rotation(s: &str) -> Result<Quat, String> {
 
 pub fn lambda(path: &Path, cell: f64, scale: f64, translate: Vec3, rotate: Quat, out: &Path, json: bool) -> u8 {
     if !(cell > 0.0 && cell.is_finite()) {
-        eprintln!(
+        errln!(
             "error: --cell {cell}: must be positive\n  fix: give the grid cell size in the units of the (scaled) mesh"
         );
         return 2;
     }
     if out.exists() && talus_io::rundir::same_file(out, path) {
-        eprintln!(
+        errln!(
             "error: --out {}: is the input mesh {}; lambda would write over it\n  fix: choose another --out path, e.g. {}",
             out.display(),
             path.display(),
@@ -167,7 +167,7 @@ pub fn lambda(path: &Path, cell: f64, scale: f64, translate: Vec3, rotate: Quat,
     let mp = mass_properties(&posed);
     let (lo, hi) = posed.bounds();
     if let Err(msg) = check_grid(lo, hi, cell) {
-        eprintln!("error: --cell {cell:e}: {msg}");
+        errln!("error: --cell {cell:e}: {msg}");
         return 2;
     }
     let grid = Grid::covering(lo, hi, cell);
@@ -188,7 +188,7 @@ pub fn lambda(path: &Path, cell: f64, scale: f64, translate: Vec3, rotate: Quat,
             data: &lam,
         }],
     ) {
-        eprintln!("error: cannot write {e}\n  fix: choose a writable --out path on a disk with free space");
+        errln!("error: cannot write {e}\n  fix: choose a writable --out path on a disk with free space");
         return 2;
     }
     if json {
@@ -282,7 +282,7 @@ pub fn parse_overlap_a(s: &str) -> Result<OverlapA, String> {
 
 fn convex(path: &Path, mesh: &TriMesh) -> Result<ConvexPolyhedron, u8> {
     ConvexPolyhedron::from_mesh(mesh).map_err(|why| {
-        eprintln!(
+        errln!(
             "error: {}: {why}\n  fix: talus overlap and the contact model need convex shapes",
             path.display()
         );

@@ -317,6 +317,18 @@ fn sigint_and_sigterm_stop_at_a_step_boundary_and_write_the_state_reached() {
         let out = d.join(format!("out-{sig}"));
         let child = start_long_run(&d, &out);
         let pid = child.id().to_string();
+        // a second run into the same directory while the first one writes it is refused
+        let scene = d.join("scene.toml");
+        let o = run(&[
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        let msg = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{msg}");
+        assert!(msg.contains("another talus run") && msg.contains(&pid), "{msg}");
         let k = Command::new("kill").args([&format!("-{sig}"), &pid]).status().unwrap();
         assert!(k.success());
         let o = wait_for(child, Duration::from_secs(30));

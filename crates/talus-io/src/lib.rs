@@ -5,6 +5,7 @@
 pub mod build;
 pub mod csv;
 pub mod error;
+pub mod intersect;
 pub mod output;
 pub mod rundir;
 pub mod scene;

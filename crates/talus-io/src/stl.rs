@@ -38,8 +38,9 @@ pub fn read_stl(path: &Path) -> Result<Vec<[Vec3; 3]>, InputError> {
 pub const MESH_SIZE_RANGE: (f64, f64) = (1e-12, 1e12);
 
 /// Reads an STL file, multiplies its coordinates by `scale`, and builds the checked, closed,
-/// outward-oriented mesh; mesh defects become input errors naming the file. Returns the mesh
-/// and the repair warnings.
+/// outward-oriented mesh; mesh defects become input errors naming the file, and so does a
+/// surface that crosses itself ([`crate::intersect`]). Returns the mesh and the repair
+/// warnings.
 pub fn read_mesh(path: &Path, scale: f64) -> Result<(TriMesh, Vec<String>), InputError> {
     read_mesh_as(path, scale, "scale")
 }
@@ -58,7 +59,57 @@ pub fn read_mesh_as(path: &Path, scale: f64, scale_key: &str) -> Result<(TriMesh
         return Err(InputError::new(path, scale_key, format!("{scale:e} {why}"), hint));
     }
     let scaled: Vec<[Vec3; 3]> = raw.iter().map(|t| t.map(|v| v * scale)).collect();
-    repair::build(&scaled).map_err(|e| mesh_error(path, &e))
+    let crossing_error = |x: crate::intersect::Crossing, mesh: &TriMesh| {
+        let p = |v: Vec3| format!("({:.6e}, {:.6e}, {:.6e})", v.x, v.y, v.z);
+        let (i, j) = x.triangles;
+        InputError::new(
+            path,
+            "",
+            format!(
+                "mesh intersects itself near {}: the triangle with corners {} crosses the triangle with corners {}",
+                p(x.point),
+                mesh.corners(i).map(p).join(", "),
+                mesh.corners(j).map(p).join(", ")
+            ),
+            "a particle must be the boundary of a solid: remove the self-intersections (Blender: 3D-Print Toolbox > \
+             Intersections, then fix or remesh), or join overlapping parts with a Boolean union",
+        )
+    };
+    match repair::build(&scaled) {
+        Ok((mesh, warnings)) => match crate::intersect::self_intersection(&mesh) {
+            Some(x) => Err(crossing_error(x, &mesh)),
+            None => Ok((mesh, warnings)),
+        },
+        Err(e @ MeshError::ZeroVolume { .. }) => {
+            // say where it crosses itself, if it does
+            let mesh = exact_mesh(&scaled);
+            match crate::intersect::self_intersection(&mesh) {
+                Some(x) => Err(crossing_error(x, &mesh)),
+                None => Err(mesh_error(path, &e)),
+            }
+        }
+        Err(e) => Err(mesh_error(path, &e)),
+    }
+}
+
+/// The triangles as an indexed mesh, corners merged only where they are equal.
+fn exact_mesh(tris: &[[Vec3; 3]]) -> TriMesh {
+    let mut index: std::collections::HashMap<[u64; 3], u32> = std::collections::HashMap::new();
+    let mut vertices = Vec::new();
+    let triangles = tris
+        .iter()
+        .map(|t| {
+            t.map(|v| {
+                *index
+                    .entry([v.x.to_bits(), v.y.to_bits(), v.z.to_bits()])
+                    .or_insert_with(|| {
+                        vertices.push(v);
+                        (vertices.len() - 1) as u32
+                    })
+            })
+        })
+        .collect();
+    TriMesh { vertices, triangles }
 }
 
 /// Why `scale` does not fit the triangles `raw` (see [`MESH_SIZE_RANGE`]), if it does not.
@@ -682,6 +733,27 @@ mod tests {
             .find(|p| p.is_dir())
             .unwrap_or_else(|| panic!("shapes/ not found in the repository (tried {candidates:?})"))
             .clone()
+    }
+
+    #[test]
+    fn shared_shapes_do_not_cross_themselves_and_a_crossing_mesh_is_named() {
+        let dir = shapes_dir();
+        for name in ["icosahedron", "polyhedron", "icoSphere", "Alumina", "Rock"] {
+            let file = dir.join(format!("{name}.stl"));
+            read_mesh(&file, 1.0).unwrap_or_else(|e| panic!("{e}"));
+            read_mesh(&file, 1e-3).unwrap_or_else(|e| panic!("{e}"));
+        }
+        // two overlapping cubes in one file: closed and oriented, but not the boundary of a solid
+        let mut two = cube();
+        two.extend(cube().iter().map(|t| t.map(|v| v + Vec3::splat(0.0007))));
+        let file = tmp("two-cubes.stl");
+        write_stl_binary(&file, &two).unwrap();
+        let e = read_mesh(&file, 1.0).unwrap_err();
+        std::fs::remove_file(&file).unwrap();
+        assert!(
+            e.message.contains("intersects itself near") && e.hint.contains("Boolean"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -569,6 +569,11 @@ fn stl_case(hex: &str) -> Result<(), String> {
         }
         let scaled: Vec<_> = raw.iter().map(|t| t.map(|v| v * scale)).collect();
         if let Ok((mesh, _)) = talus_core::mesh::repair::build(&scaled) {
+            if let Some(x) = talus_io::intersect::self_intersection(&mesh) {
+                if !x.point.is_finite() {
+                    return Err(format!("crossing at a non-finite point: {x:?}"));
+                }
+            }
             let mp = talus_core::mesh::mass::mass_properties(&mesh);
             if !(mp.volume.is_finite() && mp.centroid.is_finite()) {
                 return Err(format!("mass properties not finite: {mp:?}"));

@@ -760,3 +760,51 @@ fn self_intersecting_meshes_are_not_said_to_fold_back() {
         "{msg}"
     );
 }
+
+#[test]
+fn a_mesh_that_crosses_itself_is_refused_with_the_place() {
+    // the cube's corner (a, a, a) pushed through the opposite face: closed, oriented, with a
+    // volume, but not the boundary of a solid
+    let a = 0.01;
+    let text = cube_stl(a).replace(
+        &format!("vertex {a} {a} {a}"),
+        &format!("vertex {} {} {}", a / 2.0, a / 2.0, -a / 2.0),
+    );
+    let d = tmp("crossing");
+    std::fs::write(d.join("dent.stl"), text).unwrap();
+    let dent = d.join("dent.stl");
+    for args in [
+        vec!["mass"],
+        vec!["lambda", "--cell", "0.001", "--out", "/tmp/unused.vti"],
+    ] {
+        let mut a = vec![args[0]];
+        a.push(dent.to_str().unwrap());
+        a.extend(&args[1..]);
+        let o = talus().args(&a).output().unwrap();
+        let msg = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{a:?}: {msg}");
+        assert!(
+            msg.contains("dent.stl") && msg.contains("intersects itself near") && msg.contains("fix:"),
+            "{msg}"
+        );
+    }
+}
+
+#[test]
+fn a_scene_scale_that_makes_an_absurd_mesh_blames_the_scale() {
+    let d = tmp("scene-scale");
+    std::fs::copy(root().join("shapes/icosahedron.stl"), d.join("ico.stl")).unwrap();
+    let scene = "[simulation]\ndt = 1e-5\nend_time = 1e-4\n[materials.m]\ndensity = 2500.0\nyoungs_modulus = 1e7\n\
+                 poisson_ratio = 0.3\n[interactions.default]\nrestitution = 0.5\nfriction = 0.3\n[shapes.ico]\nkind = \"mesh\"\n\
+                 file = \"ico.stl\"\nscale = 1e-80\n[particles.a]\nkind = \"pack\"\n\
+                 region = { box = { min = [0.0, 0.0, 0.0], max = [0.02, 0.02, 0.02] } }\ncount = 5\nshape = \"ico\"\n\
+                 material = \"m\"\n";
+    std::fs::write(d.join("s.toml"), scene).unwrap();
+    let o = run(&["check", d.join("s.toml").to_str().unwrap()]);
+    let msg = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{msg}");
+    assert!(
+        msg.contains("shapes.ico.scale") && msg.contains("makes the mesh") && !msg.contains("encloses no volume"),
+        "{msg}"
+    );
+}

@@ -464,6 +464,14 @@ fn file_group(
 fn output(ls: &LoadedScene, errs: &mut Vec<InputError>) {
     let f: &Path = &ls.path;
     let o = &ls.scene.output;
+    if o.dir.as_os_str().is_empty() {
+        errs.push(InputError::new(
+            f,
+            "output.dir",
+            "the output directory is empty",
+            "give a directory such as \"out\" (\".\" is the working directory)",
+        ));
+    }
     if let Some(ev) = o.every {
         if !(ev > 0.0 && ev.is_finite()) {
             errs.push(InputError::new(

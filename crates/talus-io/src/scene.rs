@@ -401,7 +401,7 @@ pub fn parse(text: &str, path: &Path, sets: &[String]) -> Result<LoadedScene, In
         } else {
             format!(" (after --set {})", sets.join(", --set "))
         };
-        if let Some(err) = number_type_error(&edited, &what, path, &src) {
+        if let Some(err) = locate_error(&edited, &what, e.span(), path, &src) {
             return err;
         }
         let line = e
@@ -457,54 +457,124 @@ pub fn parse(text: &str, path: &Path, sets: &[String]) -> Result<LoadedScene, In
     })
 }
 
-/// A whole-number key given a float (`count = 1e9`) or a negative integer (`count = -5`): serde
-/// names the type and the value but, inside tagged tables, only the table's line. This finds
-/// the key holding that value and names it, its line and the number to write.
-fn number_type_error(text: &str, what: &str, path: &Path, src: &str) -> Option<InputError> {
-    let expects_whole = ["expected usize", "expected u64", "expected u32", "expected an integer"]
-        .iter()
-        .any(|w| what.contains(w));
-    if !expects_whole {
-        return None;
+/// A leaf of the document that a serde message points at: the value it quotes, or the key it
+/// names.
+#[derive(Clone, Copy)]
+enum Needle<'a> {
+    Float(f64),
+    Integer(f64),
+    Str(&'a str),
+    Bool(bool),
+    Key(&'a str),
+}
+
+/// What serde's message quotes: `floating point `1e9``, `integer `-5``, `string "x"`,
+/// `boolean `true``, or `unknown field `cout``.
+fn needle(what: &str) -> Option<Needle<'_>> {
+    let tick = || what.split('`').nth(1);
+    if what.starts_with("unknown field") {
+        return tick().map(Needle::Key);
     }
-    let quoted = what.split('`').nth(1)?;
-    let want: f64 = quoted.parse().ok()?;
-    let float = what.contains("floating point");
-    if !float && !what.contains("integer") {
-        return None;
+    let rest = what
+        .strip_prefix("invalid type: ")
+        .or_else(|| what.strip_prefix("invalid value: "))?;
+    if rest.starts_with("floating point") {
+        tick()?.parse().ok().map(Needle::Float)
+    } else if rest.starts_with("integer") {
+        tick()?.parse().ok().map(Needle::Integer)
+    } else if rest.starts_with("boolean") {
+        tick()?.parse().ok().map(Needle::Bool)
+    } else if let Some(r) = rest.strip_prefix("string \"") {
+        r.rfind('"').map(|end| Needle::Str(&r[..end]))
+    } else {
+        None
     }
+}
+
+/// A value of the wrong type, or an unknown key, inside a tagged table (`[particles.X]`,
+/// `[shapes.X]`, `[walls.X]`): serde names the value but only the table's line. This finds the
+/// key inside `span` (the table) that holds that value, and names it, its line and what to
+/// write, e.g. `particles.pour.count = 1e9 is written as a floating-point number, but it must
+/// be a whole number; fix: write ... count = 1000000000`.
+fn locate_error(
+    text: &str,
+    what: &str,
+    span: Option<std::ops::Range<usize>>,
+    path: &Path,
+    src: &str,
+) -> Option<InputError> {
+    let want = needle(what)?;
     let doc = toml_edit::Document::parse(text).ok()?;
     let mut found = Vec::new();
-    find_numbers(doc.as_table(), "", want, float, &mut found);
-    let (key, span) = found.into_iter().next()?;
-    let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
-    let written = text.get(span.clone()).unwrap_or(quoted).trim().to_string();
-    let (message, hint) = if float {
-        let whole = if want.fract() == 0.0 && (0.0..1.8e19).contains(&want) {
-            format!("{key} = {}", want as u64)
-        } else {
-            format!("{key} = 10")
-        };
-        (
+    find_leaves(doc.as_table(), "", want, &mut found);
+    // serde's span is the value itself, or the header of the tagged table holding it: the
+    // first match at or after its start
+    if let Some(sp) = &span {
+        found.retain(|(_, r)| r.start >= sp.start);
+    }
+    found.sort_by_key(|(_, r)| r.start);
+    let (key, at) = found.into_iter().next()?;
+    let line = text[..at.start.min(text.len())].matches('\n').count() + 1;
+    let written = text.get(at.clone()).unwrap_or("").trim().to_string();
+    let expected = what.split("expected ").nth(1).unwrap_or("").trim().to_string();
+    let whole = ["usize", "u64", "u32", "an integer"]
+        .iter()
+        .any(|w| expected.starts_with(w));
+    let (message, hint) = match want {
+        Needle::Key(k) => (
+            format!(
+                "unknown field `{k}` in [{}]{src}",
+                key.rsplit_once('.').map_or("", |(t, _)| t)
+            ),
+            format!("remove or rename it; {}", expected_keys(&expected)),
+        ),
+        Needle::Float(x) if whole => (
             format!("{key} = {written} is written as a floating-point number, but it must be a whole number{src}"),
-            format!("write a whole number without a decimal point or exponent, e.g. {whole}"),
-        )
-    } else {
-        (
+            format!(
+                "write a whole number without a decimal point or exponent, e.g. {key} = {}",
+                if x.fract() == 0.0 && (0.0..1.8e19).contains(&x) {
+                    format!("{}", x as u64)
+                } else {
+                    "10".to_string()
+                }
+            ),
+        ),
+        Needle::Integer(x) if whole && x < 0.0 => (
             format!("{key} = {written} is negative, but it must be a whole number >= 0{src}"),
             format!("give {key} a value of 0 or more"),
-        )
+        ),
+        _ => (
+            format!("{key} = {written}: {}{src}", what.trim()),
+            match expected.as_str() {
+                e if e.starts_with("f64") => "write a number such as 1.0 or 1e-6 (without quotes)".to_string(),
+                e if e.contains("string") => "write a string in quotes, e.g. \"ball\"".to_string(),
+                e if e.contains("bool") => "write true or false".to_string(),
+                _ if whole => "write a whole number such as 10".to_string(),
+                e => format!("give a value of the type shown ({e})"),
+            },
+        ),
     };
     Some(InputError::new(path, format!("line {line}"), message, hint))
 }
 
-/// Every number equal to `want` (a float when `float`, else an integer) in `table`, with its
-/// dotted key and its span in the text.
-fn find_numbers(
+/// "one of `a`, `b`" from serde's "expected one of ..." (or a pointer to docs/scene.md).
+fn expected_keys(expected: &str) -> String {
+    if expected.starts_with("one of") {
+        format!(
+            "the keys here are {}",
+            expected.trim_start_matches("one of").trim().replace('`', "")
+        )
+    } else {
+        "the keys are listed in docs/scene.md".to_string()
+    }
+}
+
+/// Every leaf of `table` matching `want` (a value, or a key name), with its dotted key and the
+/// span of the value (of the key, for a key name).
+fn find_leaves(
     table: &dyn toml_edit::TableLike,
     prefix: &str,
-    want: f64,
-    float: bool,
+    want: Needle,
     out: &mut Vec<(String, std::ops::Range<usize>)>,
 ) {
     for (k, item) in table.iter() {
@@ -513,12 +583,19 @@ fn find_numbers(
         } else {
             format!("{prefix}.{k}")
         };
+        if let Needle::Key(name) = want {
+            if k == name {
+                if let Some(span) = table.key(k).and_then(|kk| kk.span()) {
+                    out.push((key.clone(), span));
+                }
+            }
+        }
         match item {
-            toml_edit::Item::Value(v) => find_in_value(v, &key, want, float, out),
-            toml_edit::Item::Table(t) => find_numbers(t, &key, want, float, out),
+            toml_edit::Item::Value(v) => find_in_value(v, &key, want, out),
+            toml_edit::Item::Table(t) => find_leaves(t, &key, want, out),
             toml_edit::Item::ArrayOfTables(a) => {
                 for (i, t) in a.iter().enumerate() {
-                    find_numbers(t, &format!("{key}[{i}]"), want, float, out);
+                    find_leaves(t, &format!("{key}[{i}]"), want, out);
                 }
             }
             toml_edit::Item::None => {}
@@ -526,23 +603,19 @@ fn find_numbers(
     }
 }
 
-fn find_in_value(
-    v: &toml_edit::Value,
-    key: &str,
-    want: f64,
-    float: bool,
-    out: &mut Vec<(String, std::ops::Range<usize>)>,
-) {
-    let hit = match v {
-        toml_edit::Value::Float(f) => float && *f.value() == want,
-        toml_edit::Value::Integer(i) => !float && *i.value() as f64 == want,
-        toml_edit::Value::InlineTable(t) => {
-            find_numbers(t, key, want, float, out);
+fn find_in_value(v: &toml_edit::Value, key: &str, want: Needle, out: &mut Vec<(String, std::ops::Range<usize>)>) {
+    let hit = match (v, want) {
+        (toml_edit::Value::Float(f), Needle::Float(x)) => *f.value() == x,
+        (toml_edit::Value::Integer(i), Needle::Integer(x)) => *i.value() as f64 == x,
+        (toml_edit::Value::String(s), Needle::Str(x)) => s.value() == x,
+        (toml_edit::Value::Boolean(b), Needle::Bool(x)) => *b.value() == x,
+        (toml_edit::Value::InlineTable(t), _) => {
+            find_leaves(t, key, want, out);
             false
         }
-        toml_edit::Value::Array(a) => {
+        (toml_edit::Value::Array(a), _) => {
             for (i, x) in a.iter().enumerate() {
-                find_in_value(x, &format!("{key}[{i}]"), want, float, out);
+                find_in_value(x, &format!("{key}[{i}]"), want, out);
             }
             false
         }

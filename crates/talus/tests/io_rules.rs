@@ -184,6 +184,14 @@ fn a_directory_that_talus_did_not_write_is_not_overwritten() {
     );
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("output.dir"), "{}", stderr(&o));
+    // an empty output.dir
+    let o = run_in(&d, &["check", scene.to_str().unwrap(), "--set", "output.dir=\"\""]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("output.dir") && stderr(&o).contains("empty"),
+        "{}",
+        stderr(&o)
+    );
     // a file where the directory should be
     std::fs::write(d.join("afile"), "x").unwrap();
     let o = run_in(&d, &["run", scene.to_str().unwrap(), "--out", "afile", "--quiet"]);

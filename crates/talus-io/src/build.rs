@@ -57,6 +57,7 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
     output(ls, &mut errs);
     let mut step_warnings = Vec::new();
     let nsteps = steps(ls, &mut errs, &mut step_warnings);
+    step_warnings.extend(ignored_rolling_friction(ls));
     let shape_names = b.shape_names().to_vec();
     let to_input = |e: BuildError| InputError::new(f, e.key, e.message, e.hint);
     let built = match b.build() {
@@ -90,6 +91,40 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
         rayleigh_time: built.rayleigh_time,
         skin: built.skin,
     })
+}
+
+/// `rolling_friction` acts on spheres only (EPSD2): a non-zero value in an interaction that
+/// mesh particles use is ignored for them, and said so.
+fn ignored_rolling_friction(ls: &LoadedScene) -> Vec<String> {
+    let s = &ls.scene;
+    let mesh_materials: Vec<&str> = s
+        .particles
+        .values()
+        .filter_map(|g| {
+            let (shape, material) = match g {
+                GroupSec::File { shape, material, .. } | GroupSec::Pack { shape, material, .. } => (shape, material),
+            };
+            matches!(s.shapes.get(shape), Some(ShapeSec::Mesh { .. })).then_some(material.as_str())
+        })
+        .collect();
+    if mesh_materials.is_empty() {
+        return Vec::new();
+    }
+    s.interactions
+        .iter()
+        .filter(|(_, it)| it.rolling_friction != 0.0)
+        .filter(|(name, it)| match &it.pair {
+            None => name.as_str() == "default",
+            Some([a, b]) => mesh_materials.contains(&a.as_str()) || mesh_materials.contains(&b.as_str()),
+        })
+        .map(|(name, it)| {
+            format!(
+                "interactions.{name}.rolling_friction = {} has no effect on mesh particles (rolling resistance is a \
+                 sphere model; a mesh particle's shape resists rolling); it applies to spheres only",
+                it.rolling_friction
+            )
+        })
+        .collect()
 }
 
 /// Most steps a run may take (step × dt stays exact to about 1e-16 relative).

@@ -816,3 +816,24 @@ fn a_scene_scale_that_makes_an_absurd_mesh_blames_the_scale() {
         "{msg}"
     );
 }
+
+#[test]
+fn rolling_friction_on_mesh_particles_is_not_ignored_silently() {
+    let d = tmp("rolling");
+    let ico = root().join("shapes/icosahedron.stl");
+    let scene = format!(
+        "[simulation]\ndt = 1e-5\nend_time = 1e-4\n[materials.m]\ndensity = 2500.0\nyoungs_modulus = 1e7\npoisson_ratio = 0.3\n\
+         [interactions.default]\nrestitution = 0.5\nfriction = 0.3\nrolling_friction = 0.05\n[shapes.ico]\nkind = \"mesh\"\n\
+         file = \"{}\"\n[particles.a]\nkind = \"pack\"\nregion = {{ box = {{ min = [0.0, 0.0, 0.0], max = [0.02, 0.02, 0.02] }} }}\n\
+         count = 5\nshape = \"ico\"\nmaterial = \"m\"\n",
+        ico.display()
+    );
+    std::fs::write(d.join("s.toml"), scene).unwrap();
+    let o = run(&["check", d.join("s.toml").to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("interactions.default.rolling_friction = 0.05 has no effect on mesh particles"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -34,6 +34,20 @@ fn install_hook() {
                 .location()
                 .map(|l| format!("{}:{}", l.file(), l.line()))
                 .unwrap_or_default();
+            // a panic in the standard library (a capacity overflow, say) is blamed on the
+            // first frame of this workspace that called it
+            let loc = if loc.starts_with("crates/") {
+                loc
+            } else {
+                let bt = std::backtrace::Backtrace::force_capture().to_string();
+                bt.lines()
+                    .map(str::trim)
+                    .filter_map(|l| l.strip_prefix("at "))
+                    .find(|l| l.contains("/crates/") && !l.contains("tests/fuzz.rs"))
+                    .map_or(loc.clone(), |l| {
+                        format!("{} (in {loc})", &l[l.find("crates/").unwrap_or(0)..])
+                    })
+            };
             let msg = info
                 .payload()
                 .downcast_ref::<String>()
@@ -236,16 +250,11 @@ fn mutate_scene(rng: &mut Rng, base: &str) -> String {
                 if spans.is_empty() {
                     continue;
                 }
-                let (span, key) = spans[below(rng, spans.len())].clone();
-                let mut v = pick(rng, &NUMBERS);
-                // pack counts the core allocates before any check (issue 13, item 6): a count
-                // in the millions or more aborts the process or takes minutes, so the loop
-                // keeps them small (TALUS_FUZZ_STRICT tries them all)
-                if key == "count" && std::env::var_os("TALUS_FUZZ_STRICT").is_none() {
-                    while matches!(v, "9223372036854775807" | "1e9" | "1e20" | "1e308") {
-                        v = pick(rng, &NUMBERS);
-                    }
-                }
+                let (span, _) = spans[below(rng, spans.len())].clone();
+                // (no integer between 1e8 and 1e17 here: a pack count there makes the core
+                // allocate before any check and abort the process, issue 13 item 6; i64::MAX
+                // gives a capacity-overflow panic, which is caught and listed)
+                let v = pick(rng, &NUMBERS);
                 t.replace_range(span, v);
             }
             6 | 7 => {

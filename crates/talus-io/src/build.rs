@@ -385,6 +385,20 @@ fn particles(ls: &LoadedScene, b: &mut SceneBuilder, errs: &mut Vec<InputError>)
                 continue;
             };
             if let Some(specs) = file_group(ls, b, file, shape, si, mi, errs) {
+                // a final.csv of an earlier run: whole, and from a run that ended
+                let path = ls.resolve(file);
+                if let Some(run) = crate::state::written_by_run(&path) {
+                    if let Err(e) = run.check_rows(&path, specs.len()) {
+                        errs.push(e);
+                        continue;
+                    }
+                    if let Some(what) = run.unfinished() {
+                        b.warn(format!(
+                            "particles.{g}.file: {}: the run that wrote it {what}",
+                            path.display()
+                        ));
+                    }
+                }
                 b.particles(g, specs);
             }
         }

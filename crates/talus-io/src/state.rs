@@ -24,37 +24,24 @@ pub fn read_heap(path: &Path) -> Result<(Vec<HeapParticle>, Vec<String>), InputE
     } else {
         path.to_path_buf()
     };
-    let summary = file
-        .parent()
-        .map(|d| d.join("summary.json"))
-        .and_then(|s| read_summary(&s));
+    let summary = written_by_run(&file);
     let mut warnings = Vec::new();
-    if let Some((status, _, steps, planned)) = &summary {
-        if status != "completed" {
-            let what = match status.as_str() {
-                "running" => "is still running, or was killed before it finished (no final state yet)".to_string(),
-                "interrupted" => format!(
-                    "was interrupted at step {steps}{}: its final.csv is the state it stopped in, not a heap at rest",
-                    planned.map(|p| format!(" of {p}")).unwrap_or_default()
+    if let Some(what) = summary.as_ref().and_then(RunSummary::unfinished) {
+        if is_dir {
+            return Err(InputError::new(
+                path,
+                "summary.json",
+                format!("the run {what}"),
+                format!(
+                    "run the scene to completion, or give {} to measure that state anyway",
+                    file.display()
                 ),
-                s => format!("ended with status \"{s}\": its final.csv is the state it stopped in"),
-            };
-            if is_dir {
-                return Err(InputError::new(
-                    path,
-                    "summary.json",
-                    format!("the run {what}"),
-                    format!(
-                        "run the scene to completion, or give {} to measure that state anyway",
-                        file.display()
-                    ),
-                ));
-            }
-            warnings.push(format!(
-                "{}: the run that wrote it {what} (summary.json)",
-                file.display()
             ));
         }
+        warnings.push(format!(
+            "{}: the run that wrote it {what} (summary.json)",
+            file.display()
+        ));
     }
     let text = crate::text::read(
         &file,
@@ -66,34 +53,73 @@ pub fn read_heap(path: &Path) -> Result<(Vec<HeapParticle>, Vec<String>), InputE
     } else {
         read_csv(&text, &file)?
     };
-    if let Some((status, Some(n), ..)) = &summary {
-        if status != "running" && *n != parts.len() as u64 {
-            return Err(InputError::new(
-                &file,
-                "",
-                format!(
-                    "has {} particles but its summary.json says the run ended with {n}: the file is truncated or from another run",
-                    parts.len()
-                ),
-                "run the scene again, or copy the whole run directory",
-            ));
-        }
+    if let Some(sm) = &summary {
+        sm.check_rows(&file, parts.len())?;
     }
     Ok((parts, warnings))
 }
 
-/// (status, particles, steps, planned steps) of a Talus `summary.json`, if there is one.
-fn read_summary(path: &Path) -> Option<(String, Option<u64>, u64, Option<u64>)> {
-    let text = std::fs::read_to_string(path).ok()?;
+/// What the `summary.json` beside a Talus `final.csv` says about the run that wrote it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunSummary {
+    /// `running`, `completed`, `unstable`, `interrupted` or `failed`.
+    pub status: String,
+    /// Particles at the end of the run.
+    pub particles: Option<u64>,
+    /// Steps run.
+    pub steps: u64,
+    /// Steps the scene asked for.
+    pub planned_steps: Option<u64>,
+}
+
+/// The summary of the run that wrote `file`, when `file` is a `final.csv` with a Talus
+/// `summary.json` beside it.
+pub fn written_by_run(file: &Path) -> Option<RunSummary> {
+    if file.file_name()? != "final.csv" {
+        return None;
+    }
+    let text = std::fs::read_to_string(file.parent()?.join("summary.json")).ok()?;
     let v: serde_json::Value = serde_json::from_str(&text).ok()?;
     v.get("version")?;
-    let status = v.get("status")?.as_str()?.to_string();
-    Some((
-        status,
-        v.get("particles").and_then(|p| p.as_u64()),
-        v.get("steps").and_then(|p| p.as_u64()).unwrap_or(0),
-        v.get("planned_steps").and_then(|p| p.as_u64()),
-    ))
+    Some(RunSummary {
+        status: v.get("status")?.as_str()?.to_string(),
+        particles: v.get("particles").and_then(|p| p.as_u64()),
+        steps: v.get("steps").and_then(|p| p.as_u64()).unwrap_or(0),
+        planned_steps: v.get("planned_steps").and_then(|p| p.as_u64()),
+    })
+}
+
+impl RunSummary {
+    /// Why the run's `final.csv` is not the end of a completed run ("was interrupted at step
+    /// ..."), or `None` when it completed.
+    pub fn unfinished(&self) -> Option<String> {
+        Some(match self.status.as_str() {
+            "completed" => return None,
+            "running" => "is still running, or was killed before it finished (no final state yet)".to_string(),
+            "interrupted" => format!(
+                "was interrupted at step {}{}: its final.csv is the state it stopped in, not the end state",
+                self.steps,
+                self.planned_steps.map(|p| format!(" of {p}")).unwrap_or_default()
+            ),
+            s => format!("ended with status \"{s}\": its final.csv is the state it stopped in"),
+        })
+    }
+
+    /// Refuses a `final.csv` of `rows` particles when the summary says otherwise (a truncated
+    /// copy, or a file from another run).
+    pub fn check_rows(&self, file: &Path, rows: usize) -> Result<(), InputError> {
+        match self.particles {
+            Some(n) if self.status != "running" && n != rows as u64 => Err(InputError::new(
+                file,
+                "",
+                format!(
+                    "has {rows} particles but its summary.json says the run ended with {n}: the file is truncated or from another run"
+                ),
+                "run the scene again, or copy the whole run directory",
+            )),
+            _ => Ok(()),
+        }
+    }
 }
 
 fn read_csv(text: &str, file: &Path) -> Result<Vec<HeapParticle>, InputError> {

@@ -237,6 +237,27 @@ fn a_run_never_writes_over_its_inputs() {
     // into another directory it is fine
     let o = run_in(&d, &["run", "stage2.toml", "--out", "stage2", "--quiet"]);
     assert!(o.status.success(), "{}", stderr(&o));
+    // a truncated stage1/final.csv is refused as input, an interrupted one gets a warning
+    let full = std::fs::read_to_string(d.join("stage1/final.csv")).unwrap();
+    let first: String = full.lines().take(2).map(|l| format!("{l}\n")).collect();
+    std::fs::write(d.join("stage1/final.csv"), first).unwrap();
+    let o = run_in(&d, &["check", "stage2.toml"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("has 1 particles but its summary.json says the run ended with 2"),
+        "{}",
+        stderr(&o)
+    );
+    std::fs::write(d.join("stage1/final.csv"), &full).unwrap();
+    let sj = std::fs::read_to_string(d.join("stage1/summary.json")).unwrap();
+    std::fs::write(
+        d.join("stage1/summary.json"),
+        sj.replace("\"completed\"", "\"interrupted\""),
+    )
+    .unwrap();
+    let o = run_in(&d, &["check", "stage2.toml"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("was interrupted"), "{}", stderr(&o));
 }
 
 #[test]

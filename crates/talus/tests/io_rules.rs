@@ -358,7 +358,10 @@ fn sigint_and_sigterm_stop_at_a_step_boundary_and_write_the_state_reached() {
         let msg = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{msg}");
         assert!(msg.contains("another talus run") && msg.contains(&pid), "{msg}");
-        let k = Command::new("kill").args([&format!("-{sig}"), &pid]).status().unwrap();
+        let k = Command::new("bash")
+            .args(["-c", &format!("kill -{sig} {pid}")])
+            .status()
+            .unwrap();
         assert!(k.success());
         let o = wait_for(child, Duration::from_secs(30));
         let msg = stderr(&o);

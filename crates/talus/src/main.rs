@@ -100,7 +100,7 @@ enum Command {
         #[arg(long)]
         plot: Option<PathBuf>,
         /// Legend labels for the plot, one per input (default: the input paths).
-        #[arg(long = "label")]
+        #[arg(long = "label", allow_negative_numbers = true)]
         labels: Vec<String>,
     },
     /// Exact mass properties of an STL solid (file frame; inertia about the centre of mass).

@@ -324,11 +324,11 @@ fn finish(
     } else if interrupted {
         info.status = RunStatus::Interrupted;
         info.message = Some(format!(
-            "interrupted by {} at step {} of {} (t = {:e} s)",
+            "interrupted by {} at step {} of {} (t = {} s)",
             stop.name(),
             sim.step,
             info.planned_steps,
-            sim.time()
+            seconds(sim.time())
         ));
     } else {
         info.status = RunStatus::Completed;
@@ -338,9 +338,9 @@ fn finish(
     }
     if let Some(u) = unstable {
         errln!(
-            "error: run aborted as unstable at step {} (t = {:e} s), particle(s) {:?}: {}\n  the state at that step is in {}\n  fix: lower simulation.dt or check the initial overlaps and velocities",
+            "error: run aborted as unstable at step {} (t = {} s), particle(s) {:?}: {}\n  the state at that step is in {}\n  fix: lower simulation.dt or check the initial overlaps and velocities",
             u.step,
-            u.step as f64 * dt,
+            seconds(u.step as f64 * dt),
             u.ids,
             u.reason,
             out_dir.display()
@@ -349,11 +349,11 @@ fn finish(
     }
     if interrupted {
         errln!(
-            "interrupted by {} at step {} of {} (t = {:e} s): the state reached is in {} (final.csv; summary.json status \"interrupted\")",
+            "interrupted by {} at step {} of {} (t = {} s): the state reached is in {} (final.csv; summary.json status \"interrupted\")",
             stop.name(),
             sim.step,
             info.planned_steps,
-            sim.time(),
+            seconds(sim.time()),
             out_dir.display()
         );
         return 130;
@@ -372,6 +372,12 @@ fn finish(
         );
     }
     0
+}
+
+/// A time for messages: step × dt to 12 significant digits (0.99, not 9.900000000000001e-1).
+fn seconds(t: f64) -> String {
+    let r: f64 = format!("{t:.11e}").parse().unwrap_or(t);
+    format!("{r}")
 }
 
 /// An output file could not be written: `summary.json` (if it still can be) says so with

@@ -143,7 +143,7 @@ fn rolling_friction_on_mesh_particles_is_reported() {
         built
             .warnings
             .iter()
-            .any(|w| w.contains("rolling_friction") && w.contains("mesh")),
+            .any(|w| w.contains("interactions.default.rolling_friction = 0.1 has no effect on mesh particles")),
         "{:?}",
         built.warnings
     );

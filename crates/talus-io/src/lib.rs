@@ -5,8 +5,11 @@
 pub mod build;
 pub mod csv;
 pub mod error;
+pub mod intersect;
 pub mod output;
+pub mod rundir;
 pub mod scene;
 pub mod state;
 pub mod stl;
+pub mod text;
 pub mod vtk;

@@ -375,26 +375,19 @@ impl LoadedScene {
 
 /// Reads a scene file and applies `--set KEY=VALUE` overrides.
 pub fn load(path: &Path, sets: &[String]) -> Result<LoadedScene, InputError> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        InputError::new(
-            path,
-            "",
-            format!("cannot read the scene file: {e}"),
-            "check the path and permissions",
-        )
-    })?;
+    let text = crate::text::read(path, "the scene file", "check the path and permissions")?;
     parse(&text, path, sets)
 }
 
 /// Parses scene text (`path` is used for messages and relative paths).
 pub fn parse(text: &str, path: &Path, sets: &[String]) -> Result<LoadedScene, InputError> {
     let mut doc: toml_edit::DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| {
-        InputError::new(
-            path,
-            "",
-            format!("not valid TOML: {e}"),
-            "fix the syntax at the line shown",
-        )
+        let hint = if e.message().contains("overflow") {
+            "TOML integers are 64-bit: at most 9223372036854775807; write a smaller number"
+        } else {
+            "fix the syntax at the line shown"
+        };
+        InputError::new(path, "", format!("not valid TOML: {e}"), hint)
     })?;
     for s in sets {
         apply_set(&mut doc, s)
@@ -403,6 +396,14 @@ pub fn parse(text: &str, path: &Path, sets: &[String]) -> Result<LoadedScene, In
     let edited = doc.to_string();
     let scene: Scene = toml::from_str(&edited).map_err(|e| {
         let what = e.message().to_string();
+        let src = if sets.is_empty() {
+            String::new()
+        } else {
+            format!(" (after --set {})", sets.join(", --set "))
+        };
+        if let Some(err) = locate_error(&edited, &what, e.span(), path, &src) {
+            return err;
+        }
         let line = e
             .span()
             .map(|sp| {
@@ -426,11 +427,6 @@ pub fn parse(text: &str, path: &Path, sets: &[String]) -> Result<LoadedScene, In
             "add the missing key (docs/scene.md lists every key and its default)"
         } else {
             "give the value the type shown (numbers as 1.0 or 1e-6, vectors as [x, y, z])"
-        };
-        let src = if sets.is_empty() {
-            String::new()
-        } else {
-            format!(" (after --set {})", sets.join(", --set "))
         };
         InputError::new(
             path,
@@ -459,6 +455,177 @@ pub fn parse(text: &str, path: &Path, sets: &[String]) -> Result<LoadedScene, In
         base_dir,
         order,
     })
+}
+
+/// A leaf of the document that a serde message points at: the value it quotes, or the key it
+/// names.
+#[derive(Clone, Copy)]
+enum Needle<'a> {
+    Float(f64),
+    Integer(f64),
+    Str(&'a str),
+    Bool(bool),
+    Key(&'a str),
+}
+
+/// What serde's message quotes: `floating point `1e9``, `integer `-5``, `string "x"`,
+/// `boolean `true``, or `unknown field `cout``.
+fn needle(what: &str) -> Option<Needle<'_>> {
+    let tick = || what.split('`').nth(1);
+    if what.starts_with("unknown field") {
+        return tick().map(Needle::Key);
+    }
+    let rest = what
+        .strip_prefix("invalid type: ")
+        .or_else(|| what.strip_prefix("invalid value: "))?;
+    if rest.starts_with("floating point") {
+        tick()?.parse().ok().map(Needle::Float)
+    } else if rest.starts_with("integer") {
+        tick()?.parse().ok().map(Needle::Integer)
+    } else if rest.starts_with("boolean") {
+        tick()?.parse().ok().map(Needle::Bool)
+    } else if let Some(r) = rest.strip_prefix("string \"") {
+        r.rfind('"').map(|end| Needle::Str(&r[..end]))
+    } else {
+        None
+    }
+}
+
+/// A value of the wrong type, or an unknown key, inside a tagged table (`[particles.X]`,
+/// `[shapes.X]`, `[walls.X]`): serde names the value but only the table's line. This finds the
+/// key inside `span` (the table) that holds that value, and names it, its line and what to
+/// write, e.g. `particles.pour.count = 1e9 is written as a floating-point number, but it must
+/// be a whole number; fix: write ... count = 1000000000`.
+fn locate_error(
+    text: &str,
+    what: &str,
+    span: Option<std::ops::Range<usize>>,
+    path: &Path,
+    src: &str,
+) -> Option<InputError> {
+    let want = needle(what)?;
+    let doc = toml_edit::Document::parse(text).ok()?;
+    let mut found = Vec::new();
+    find_leaves(doc.as_table(), "", want, &mut found);
+    // serde's span is the value itself, or the header of the tagged table holding it: the
+    // first match at or after its start
+    if let Some(sp) = &span {
+        found.retain(|(_, r)| r.start >= sp.start);
+    }
+    found.sort_by_key(|(_, r)| r.start);
+    let (key, at) = found.into_iter().next()?;
+    let line = text[..at.start.min(text.len())].matches('\n').count() + 1;
+    let written = text.get(at.clone()).unwrap_or("").trim().to_string();
+    let expected = what.split("expected ").nth(1).unwrap_or("").trim().to_string();
+    let whole = ["usize", "u64", "u32", "an integer"]
+        .iter()
+        .any(|w| expected.starts_with(w));
+    let (message, hint) = match want {
+        Needle::Key(k) => (
+            format!(
+                "unknown field `{k}` in [{}]{src}",
+                key.rsplit_once('.').map_or("", |(t, _)| t)
+            ),
+            format!("remove or rename it; {}", expected_keys(&expected)),
+        ),
+        Needle::Float(x) if whole => (
+            format!("{key} = {written} is written as a floating-point number, but it must be a whole number{src}"),
+            format!(
+                "write a whole number without a decimal point or exponent, e.g. {key} = {}",
+                if x.fract() == 0.0 && (0.0..1.8e19).contains(&x) {
+                    format!("{}", x as u64)
+                } else {
+                    "10".to_string()
+                }
+            ),
+        ),
+        Needle::Integer(x) if whole && x < 0.0 => (
+            format!("{key} = {written} is negative, but it must be a whole number >= 0{src}"),
+            format!("give {key} a value of 0 or more"),
+        ),
+        _ => (
+            format!("{key} = {written}: {}{src}", what.trim()),
+            match expected.as_str() {
+                e if e.starts_with("f64") => "write a number such as 1.0 or 1e-6 (without quotes)".to_string(),
+                e if e.contains("string") => "write a string in quotes, e.g. \"ball\"".to_string(),
+                e if e.contains("bool") => "write true or false".to_string(),
+                _ if whole => "write a whole number such as 10".to_string(),
+                e => format!("give a value of the type shown ({e})"),
+            },
+        ),
+    };
+    Some(InputError::new(path, format!("line {line}"), message, hint))
+}
+
+/// "one of `a`, `b`" from serde's "expected one of ..." (or a pointer to docs/scene.md).
+fn expected_keys(expected: &str) -> String {
+    if expected.starts_with("one of") {
+        format!(
+            "the keys here are {}",
+            expected.trim_start_matches("one of").trim().replace('`', "")
+        )
+    } else {
+        "the keys are listed in docs/scene.md".to_string()
+    }
+}
+
+/// Every leaf of `table` matching `want` (a value, or a key name), with its dotted key and the
+/// span of the value (of the key, for a key name).
+fn find_leaves(
+    table: &dyn toml_edit::TableLike,
+    prefix: &str,
+    want: Needle,
+    out: &mut Vec<(String, std::ops::Range<usize>)>,
+) {
+    for (k, item) in table.iter() {
+        let key = if prefix.is_empty() {
+            k.to_string()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        if let Needle::Key(name) = want {
+            if k == name {
+                if let Some(span) = table.key(k).and_then(|kk| kk.span()) {
+                    out.push((key.clone(), span));
+                }
+            }
+        }
+        match item {
+            toml_edit::Item::Value(v) => find_in_value(v, &key, want, out),
+            toml_edit::Item::Table(t) => find_leaves(t, &key, want, out),
+            toml_edit::Item::ArrayOfTables(a) => {
+                for (i, t) in a.iter().enumerate() {
+                    find_leaves(t, &format!("{key}[{i}]"), want, out);
+                }
+            }
+            toml_edit::Item::None => {}
+        }
+    }
+}
+
+fn find_in_value(v: &toml_edit::Value, key: &str, want: Needle, out: &mut Vec<(String, std::ops::Range<usize>)>) {
+    let hit = match (v, want) {
+        (toml_edit::Value::Float(f), Needle::Float(x)) => *f.value() == x,
+        (toml_edit::Value::Integer(i), Needle::Integer(x)) => *i.value() as f64 == x,
+        (toml_edit::Value::String(s), Needle::Str(x)) => s.value() == x,
+        (toml_edit::Value::Boolean(b), Needle::Bool(x)) => *b.value() == x,
+        (toml_edit::Value::InlineTable(t), _) => {
+            find_leaves(t, key, want, out);
+            false
+        }
+        (toml_edit::Value::Array(a), _) => {
+            for (i, x) in a.iter().enumerate() {
+                find_in_value(x, &format!("{key}[{i}]"), want, out);
+            }
+            false
+        }
+        _ => false,
+    };
+    if hit {
+        if let Some(span) = v.span() {
+            out.push((key.to_string(), span));
+        }
+    }
 }
 
 /// Applies one `KEY=VALUE`: every table on the path must exist; the last key may be new (the
@@ -598,6 +765,28 @@ material = "glass"
         let bad = MIN.replace("dt = 1e-6", "dt = \"fast\"");
         let msg = parse(&bad, Path::new("s.toml"), &[]).unwrap_err().to_string();
         assert!(msg.contains("line 3") && msg.contains("fix:"), "{msg}");
+        // a whole number written as a float, or negative: the key and its line are named
+        let bad = MIN.replace("count = 10", "count = 1e9");
+        let e = parse(&bad, Path::new("s.toml"), &[]).unwrap_err();
+        assert_eq!(e.location, "line 19", "{e}");
+        assert!(
+            e.message.contains("particles.b.count = 1e9") && e.hint.contains("count = 1000000000"),
+            "{e}"
+        );
+        let e = parse(&MIN.replace("count = 10", "count = -5"), Path::new("s.toml"), &[]).unwrap_err();
+        assert!(e.message.contains("particles.b.count = -5 is negative"), "{e}");
+        let e = parse(MIN, Path::new("s.toml"), &["particles.b.seed=2.5".into()]).unwrap_err();
+        assert!(
+            e.message.contains("particles.b.seed = 2.5") && e.message.contains("--set"),
+            "{e}"
+        );
+        let e = parse(
+            &MIN.replace("count = 10", "count = 99999999999999999999"),
+            Path::new("s.toml"),
+            &[],
+        )
+        .unwrap_err();
+        assert!(e.hint.contains("64-bit"), "{e}");
         let msg = parse("[simulation\n", Path::new("s.toml"), &[])
             .unwrap_err()
             .to_string();

@@ -33,13 +33,114 @@ pub fn read_stl(path: &Path) -> Result<Vec<[Vec3; 3]>, InputError> {
     parse_stl(&bytes, path)
 }
 
+/// Smallest and largest mesh size (bounding-box diagonal, after scaling) that Talus computes
+/// with: volumes, inertias and tolerances stay far from f64 underflow and overflow.
+pub const MESH_SIZE_RANGE: (f64, f64) = (1e-12, 1e12);
+
 /// Reads an STL file, multiplies its coordinates by `scale`, and builds the checked, closed,
-/// outward-oriented mesh; mesh defects become input errors naming the file. Returns the mesh
-/// and the repair warnings.
+/// outward-oriented mesh; mesh defects become input errors naming the file, and so does a
+/// surface that crosses itself ([`crate::intersect`]). Returns the mesh and the repair
+/// warnings.
 pub fn read_mesh(path: &Path, scale: f64) -> Result<(TriMesh, Vec<String>), InputError> {
+    read_mesh_as(path, scale, "scale")
+}
+
+/// [`read_mesh`], with `scale_key` naming the scale in messages (`--scale`,
+/// `shapes.NAME.scale`): a scale that makes the mesh smaller or larger than
+/// [`MESH_SIZE_RANGE`] is blamed on the scale, not on the file.
+pub fn read_mesh_as(path: &Path, scale: f64, scale_key: &str) -> Result<(TriMesh, Vec<String>), InputError> {
     let raw = read_stl(path)?;
+    if let Some(why) = scale_problem(&raw, scale) {
+        let hint = if scale == 1.0 {
+            format!("give the mesh a scale in metres ({scale_key}), e.g. 0.001 for a file in mm")
+        } else {
+            format!("check {scale_key}: e.g. 0.001 for a file in mm, 1 for a file in m")
+        };
+        return Err(InputError::new(path, scale_key, format!("{scale:e} {why}"), hint));
+    }
     let scaled: Vec<[Vec3; 3]> = raw.iter().map(|t| t.map(|v| v * scale)).collect();
-    repair::build(&scaled).map_err(|e| mesh_error(path, &e))
+    let crossing_error = |x: crate::intersect::Crossing, mesh: &TriMesh| {
+        let p = |v: Vec3| format!("({:.6e}, {:.6e}, {:.6e})", v.x, v.y, v.z);
+        let (i, j) = x.triangles;
+        InputError::new(
+            path,
+            "",
+            format!(
+                "mesh intersects itself near {}: the triangle with corners {} crosses the triangle with corners {}",
+                p(x.point),
+                mesh.corners(i).map(p).join(", "),
+                mesh.corners(j).map(p).join(", ")
+            ),
+            "a particle must be the boundary of a solid: remove the self-intersections (Blender: 3D-Print Toolbox > \
+             Intersections, then fix or remesh), or join overlapping parts with a Boolean union",
+        )
+    };
+    match repair::build(&scaled) {
+        Ok((mesh, warnings)) => match crate::intersect::self_intersection(&mesh) {
+            Some(x) => Err(crossing_error(x, &mesh)),
+            None => Ok((mesh, warnings)),
+        },
+        Err(e @ MeshError::ZeroVolume { .. }) => {
+            // say where it crosses itself, if it does
+            let mesh = exact_mesh(&scaled);
+            match crate::intersect::self_intersection(&mesh) {
+                Some(x) => Err(crossing_error(x, &mesh)),
+                None => Err(mesh_error(path, &e)),
+            }
+        }
+        Err(e) => Err(mesh_error(path, &e)),
+    }
+}
+
+/// The triangles as an indexed mesh, corners merged only where they are equal.
+fn exact_mesh(tris: &[[Vec3; 3]]) -> TriMesh {
+    let mut index: std::collections::HashMap<[u64; 3], u32> = std::collections::HashMap::new();
+    let mut vertices = Vec::new();
+    let triangles = tris
+        .iter()
+        .map(|t| {
+            t.map(|v| {
+                *index
+                    .entry([v.x.to_bits(), v.y.to_bits(), v.z.to_bits()])
+                    .or_insert_with(|| {
+                        vertices.push(v);
+                        (vertices.len() - 1) as u32
+                    })
+            })
+        })
+        .collect();
+    TriMesh { vertices, triangles }
+}
+
+/// Why `scale` does not fit the triangles `raw` (see [`MESH_SIZE_RANGE`]), if it does not.
+pub fn scale_problem(raw: &[[Vec3; 3]], scale: f64) -> Option<String> {
+    let (lo, hi) = MESH_SIZE_RANGE;
+    if !(scale > 0.0 && scale.is_finite()) {
+        return Some("is not a positive finite scale".to_string());
+    }
+    let min = raw.iter().flatten().fold(Vec3::splat(f64::INFINITY), |a, b| a.min(*b));
+    let max = raw
+        .iter()
+        .flatten()
+        .fold(Vec3::splat(f64::NEG_INFINITY), |a, b| a.max(*b));
+    let d = (max - min).length();
+    if !(d > 0.0 && d.is_finite()) {
+        return None; // empty or degenerate: the mesh check says what is wrong
+    }
+    let far = min.abs().max(max.abs()).max_element() * scale;
+    let size = d * scale;
+    if (lo..=hi).contains(&size) && far <= hi {
+        return None;
+    }
+    Some(format!(
+        "makes the mesh {size:.3e} across (bounding-box diagonal; {d:.3e} in the file{}), outside the sizes Talus \
+         computes with, {lo:e} to {hi:e}",
+        if far > hi && size <= hi {
+            format!(", and {far:.3e} from the origin")
+        } else {
+            String::new()
+        }
+    ))
 }
 
 /// An input error for a mesh defect found in `path`.
@@ -632,6 +733,27 @@ mod tests {
             .find(|p| p.is_dir())
             .unwrap_or_else(|| panic!("shapes/ not found in the repository (tried {candidates:?})"))
             .clone()
+    }
+
+    #[test]
+    fn shared_shapes_do_not_cross_themselves_and_a_crossing_mesh_is_named() {
+        let dir = shapes_dir();
+        for name in ["icosahedron", "polyhedron", "icoSphere", "Alumina", "Rock"] {
+            let file = dir.join(format!("{name}.stl"));
+            read_mesh(&file, 1.0).unwrap_or_else(|e| panic!("{e}"));
+            read_mesh(&file, 1e-3).unwrap_or_else(|e| panic!("{e}"));
+        }
+        // two overlapping cubes in one file: closed and oriented, but not the boundary of a solid
+        let mut two = cube();
+        two.extend(cube().iter().map(|t| t.map(|v| v + Vec3::splat(0.0007))));
+        let file = tmp("two-cubes.stl");
+        write_stl_binary(&file, &two).unwrap();
+        let e = read_mesh(&file, 1.0).unwrap_err();
+        std::fs::remove_file(&file).unwrap();
+        assert!(
+            e.message.contains("intersects itself near") && e.hint.contains("Boolean"),
+            "{e}"
+        );
     }
 
     #[test]

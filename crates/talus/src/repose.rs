@@ -15,32 +15,54 @@ pub fn repose(
 ) -> u8 {
     if let Some(r) = base_radius {
         if !(r > 0.0 && r.is_finite()) {
-            eprintln!("error: --base-radius {r}: must be a positive length\n  fix: give the base radius in m, e.g. --base-radius 0.3");
+            errln!("error: --base-radius {r}: must be a positive length\n  fix: give the base radius in m, e.g. --base-radius 0.3");
             return 2;
         }
     }
     if !labels.is_empty() && labels.len() != inputs.len() {
-        eprintln!(
+        errln!(
             "error: --label given {} times for {} inputs\n  fix: give one label per input, or none",
             labels.len(),
             inputs.len()
         );
         return 2;
     }
+    if let Some(p) = plot {
+        for input in inputs {
+            let file = if input.is_dir() {
+                input.join("final.csv")
+            } else {
+                input.clone()
+            };
+            if p.exists() && talus_io::rundir::same_file(p, &file) {
+                errln!(
+                    "error: --plot {}: is the input {}; the plot would write over it\n  fix: choose another --plot path, e.g. heap.png",
+                    p.display(),
+                    file.display()
+                );
+                return 2;
+            }
+        }
+    }
     let mut series = Vec::new();
     let mut json_out = Vec::new();
     for (k, input) in inputs.iter().enumerate() {
         let parts = match read_heap(input) {
-            Ok(p) => p,
+            Ok((p, warnings)) => {
+                for w in warnings {
+                    errln!("warning: {w}");
+                }
+                p
+            }
             Err(e) => {
-                eprintln!("error: {e}");
+                errln!("error: {e}");
                 return 2;
             }
         };
         let m = match repose_metrics(&parts, ax, base_radius) {
             Ok(m) => m,
             Err(e) => {
-                eprintln!(
+                errln!(
                     "error: {}: {e}\n  fix: the state must hold a heap of free particles above y = 0",
                     input.display()
                 );
@@ -100,7 +122,7 @@ pub fn repose(
             &series,
             "Heap profiles: bin tops, fixed-base cone (thin) and flank fit (thick)",
         ) {
-            eprintln!("error: {e}");
+            errln!("error: {e}\n  fix: choose a writable --plot path on a disk with free space");
             return 2;
         }
     }

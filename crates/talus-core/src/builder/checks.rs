@@ -297,32 +297,32 @@ pub fn extent(parts: &[Part]) -> Vec<BuildError> {
     )]
 }
 
-/// Remarks on settings that do not apply to the particles of the scene.
+/// Remarks on settings that do not apply to the particles of the scene: rolling friction of an
+/// interaction that mesh particles use (EPSD2 is a sphere model; a mesh particle's shape
+/// resists rolling), named by its entry (`interactions.NAME`, or `interactions.default`).
 pub fn unused_settings(b: &SceneBuilder, parts: &[Part]) -> Vec<String> {
-    let mut w = Vec::new();
     let mesh_mats: HashSet<u32> = parts.iter().filter(|p| p.1.is_some()).map(|p| p.0.material).collect();
-    let rolling = |a: u32, c: u32| {
-        let k = (a.min(c), a.max(c));
-        b.interactions
-            .get(&k)
-            .map(|x| x.1.rolling_friction)
-            .or(b.default.map(|d| d.rolling_friction))
-            .unwrap_or(0.0)
-    };
-    let wall_mats: HashSet<u32> = b.walls.iter().map(|w| w.material()).collect();
+    let wall_mats = b.walls.iter().map(|w| w.material());
     let all: HashSet<u32> = parts.iter().map(|p| p.0.material).chain(wall_mats).collect();
-    let mut seen = HashSet::new();
+    let mut entries = std::collections::BTreeMap::new();
     for &a in &mesh_mats {
         for &c in &all {
-            if rolling(a, c) > 0.0 && seen.insert((a.min(c), a.max(c))) {
-                w.push(format!(
-                    "rolling_friction of the pair ({}, {}) is ignored for mesh particles: the rolling resistance \
-                     model (EPSD2) is for spheres; a mesh particle's resistance to rolling comes from its shape",
-                    b.materials[a as usize].name, b.materials[c as usize].name
-                ));
+            let entry = match b.interactions.get(&(a.min(c), a.max(c))) {
+                Some((name, it)) => Some((name.clone(), it.rolling_friction)),
+                None => b.default.map(|d| ("default".to_string(), d.rolling_friction)),
+            };
+            if let Some((name, mu_r)) = entry.filter(|e| e.1 > 0.0) {
+                entries.insert(name, mu_r);
             }
         }
     }
-    w.sort();
-    w
+    entries
+        .into_iter()
+        .map(|(name, mu_r)| {
+            format!(
+                "interactions.{name}.rolling_friction = {mu_r} has no effect on mesh particles (rolling resistance \
+                 is a sphere model; a mesh particle's shape resists rolling); it applies to spheres only"
+            )
+        })
+        .collect()
 }

@@ -267,3 +267,31 @@ fn energy_gained_from_nowhere_stops_the_run() {
     sim.advance(5000);
     assert!(sim.instability().is_none(), "{:?}", sim.instability());
 }
+
+/// Mesh particles placed inside each other are refused like spheres (they used to pass and fly
+/// apart at 31 m/s): two icosahedra 2 mm apart, centre to centre, against two that only touch.
+#[test]
+fn overlapping_mesh_particles_are_refused() {
+    let scene = |gap: f64| {
+        let mut b = SceneBuilder::new(Settings::new(1e-6));
+        let m = b.material("glass", 2500.0, E, 0.3);
+        b.default_interaction(Interaction {
+            restitution: 0.5,
+            friction: 0.3,
+            rolling_friction: 0.0,
+        });
+        let ico = b.mesh_shape("ico", Arc::new(MeshShape::new(&icosphere(0, 0.005), 4.0)));
+        b.particles(
+            "p",
+            vec![
+                ParticleSpec::new(1, ico, m, Vec3::ZERO),
+                ParticleSpec::new(2, ico, m, Vec3::new(gap, 0.0, 0.0)),
+            ],
+        );
+        b.build()
+    };
+    let msg = messages(scene(0.002).unwrap_err());
+    assert!(msg.contains("particles 1 and 2 overlap"), "{msg}");
+    // more than two circumradii apart: clear
+    assert!(scene(0.0101).is_ok());
+}

@@ -2,7 +2,10 @@
 //! overlap check that reuses the cell grid.
 
 use super::Simulation;
+use crate::geometry::convex::{ClipScratch, NO_WITNESS};
+use crate::geometry::mesh_mesh;
 use crate::neighbor::CellGrid;
+use crate::shape::Shape;
 use crate::Real;
 use std::collections::HashSet;
 
@@ -56,9 +59,9 @@ impl Simulation {
         self.counters.rebuilds += 1;
     }
 
-    /// Pairs of particles that overlap by more than `tolerance` times the smaller radius,
-    /// as (id, id, overlap [m]), sorted by id; pairs of two fixed particles are ignored. For
-    /// input checks.
+    /// Pairs of particles that overlap by more than `tolerance` times the smaller radius (mesh
+    /// bodies: the depth V° / A_c against the volume-equivalent radius), as (id, id, overlap
+    /// [m]), sorted by id; pairs of two fixed particles are ignored. For input checks.
     pub fn initial_overlaps(&self, tolerance: Real) -> Vec<(u64, u64, Real)> {
         self.initial_overlaps_up_to(tolerance, usize::MAX)
     }
@@ -71,22 +74,59 @@ impl Simulation {
         let mut grid = CellGrid::default();
         grid.build(&p.pos, 2.0 * rmax);
         let mut out = Vec::new();
+        let mut clip = ClipScratch::default();
         for i in 0..p.len() {
             if out.len() >= limit {
                 break;
             }
             grid.for_each_near(grid.cell_of[i], |j| {
                 let j = j as usize;
-                if j <= i || out.len() >= limit || (p.fixed[i] && p.fixed[j]) || p.rigid[i] || p.rigid[j] {
+                if j <= i || out.len() >= limit || (p.fixed[i] && p.fixed[j]) {
                     return;
                 }
-                let d = p.radius[i] + p.radius[j] - p.pos[i].distance(p.pos[j]);
-                if d > tolerance * p.radius[i].min(p.radius[j]) {
+                let d = if p.rigid[i] && p.rigid[j] {
+                    match self.mesh_overlap_depth(i, j, &mut clip) {
+                        Some(d) => d,
+                        None => return,
+                    }
+                } else if p.rigid[i] || p.rigid[j] {
+                    return; // sphere–mesh pairs are refused by the builder
+                } else {
+                    p.radius[i] + p.radius[j] - p.pos[i].distance(p.pos[j])
+                };
+                if d > tolerance * self.overlap_size(i).min(self.overlap_size(j)) {
                     out.push((p.id[i].min(p.id[j]), p.id[i].max(p.id[j]), d));
                 }
             });
         }
         out.sort_by_key(|a| (a.0, a.1));
         out
+    }
+
+    /// The size an overlap of particle `i` is compared with: a sphere's radius, a mesh body's
+    /// volume-equivalent radius.
+    fn overlap_size(&self, i: usize) -> Real {
+        match self.shapes.get(self.particles.shape[i] as usize) {
+            Some(Shape::Mesh(m)) if self.particles.rigid[i] => m.equivalent_radius(),
+            _ => self.particles.radius[i],
+        }
+    }
+
+    /// Overlap depth of two mesh bodies, V° / A_c (the depth of a slab of the overlap's volume
+    /// over its contact area; docs/volumetric-model.md), or `None` when they do not overlap.
+    fn mesh_overlap_depth(&self, i: usize, j: usize, clip: &mut ClipScratch) -> Option<Real> {
+        let p = &self.particles;
+        if p.pos[i].distance(p.pos[j]) >= p.radius[i] + p.radius[j] {
+            return None;
+        }
+        let convex = |k: usize| match self.shapes.get(p.shape[k] as usize) {
+            Some(Shape::Mesh(m)) => m.convex.as_ref(),
+            _ => None,
+        };
+        let (a, b) = (convex(i)?, convex(j)?);
+        let mut witness = NO_WITNESS;
+        let g = mesh_mesh::contact(a, p.pos[i], p.orient[i], b, p.pos[j], p.orient[j], &mut witness, clip)?;
+        let area = g.area_vector.length();
+        (area > 0.0).then(|| g.volume / area)
     }
 }

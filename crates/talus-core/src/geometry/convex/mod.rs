@@ -37,6 +37,11 @@
 //! Scratch space: every call works in a [`ClipScratch`] that the caller owns and passes in (one
 //! per thread or task, e.g. per force block); a call allocates nothing once its buffers have
 //! grown, and what a scratch holds from earlier calls never changes a result.
+//!
+//! Files: `polyhedron` builds a [`ConvexPolyhedron`] from a mesh (faces, planes, vertex graph);
+//! `cut` is the cut of a vertex graph by one plane; `clip` the early exits, the reference face,
+//! the remembered witness face and the sequence of cuts; `integrate` the volume, centroid and
+//! vector area of the clipped piece; `tests` the checks, by concern.
 
 mod clip;
 mod cut;

@@ -13,36 +13,8 @@ pub fn repose(
     plot: Option<&Path>,
     labels: &[String],
 ) -> u8 {
-    if let Some(r) = base_radius {
-        if !(r > 0.0 && r.is_finite()) {
-            errln!("error: --base-radius {r}: must be a positive length\n  fix: give the base radius in m, e.g. --base-radius 0.3");
-            return 2;
-        }
-    }
-    if !labels.is_empty() && labels.len() != inputs.len() {
-        errln!(
-            "error: --label given {} times for {} inputs\n  fix: give one label per input, or none",
-            labels.len(),
-            inputs.len()
-        );
-        return 2;
-    }
-    if let Some(p) = plot {
-        for input in inputs {
-            let file = if input.is_dir() {
-                input.join("final.csv")
-            } else {
-                input.clone()
-            };
-            if p.exists() && talus_io::rundir::same_file(p, &file) {
-                errln!(
-                    "error: --plot {}: is the input {}; the plot would write over it\n  fix: choose another --plot path, e.g. heap.png",
-                    p.display(),
-                    file.display()
-                );
-                return 2;
-            }
-        }
+    if let Err(c) = check_options(inputs, base_radius, plot, labels) {
+        return c;
     }
     let mut series = Vec::new();
     let mut json_out = Vec::new();
@@ -127,4 +99,46 @@ pub fn repose(
         }
     }
     0
+}
+
+/// The options' own checks (a positive base radius, one label per input, a plot path that is
+/// not an input); the exit code on failure.
+fn check_options(
+    inputs: &[PathBuf],
+    base_radius: Option<f64>,
+    plot: Option<&Path>,
+    labels: &[String],
+) -> Result<(), u8> {
+    if let Some(r) = base_radius {
+        if !(r > 0.0 && r.is_finite()) {
+            errln!("error: --base-radius {r}: must be a positive length\n  fix: give the base radius in m, e.g. --base-radius 0.3");
+            return Err(2);
+        }
+    }
+    if !labels.is_empty() && labels.len() != inputs.len() {
+        errln!(
+            "error: --label given {} times for {} inputs\n  fix: give one label per input, or none",
+            labels.len(),
+            inputs.len()
+        );
+        return Err(2);
+    }
+    if let Some(p) = plot {
+        for input in inputs {
+            let file = if input.is_dir() {
+                input.join("final.csv")
+            } else {
+                input.clone()
+            };
+            if p.exists() && talus_io::rundir::same_file(p, &file) {
+                errln!(
+                    "error: --plot {}: is the input {}; the plot would write over it\n  fix: choose another --plot path, e.g. heap.png",
+                    p.display(),
+                    file.display()
+                );
+                return Err(2);
+            }
+        }
+    }
+    Ok(())
 }

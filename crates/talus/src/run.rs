@@ -179,29 +179,8 @@ pub fn run(
     };
     let option = if out.is_some() { "--out" } else { "output.dir" };
     let out_dir = out.unwrap_or_else(|| ls.scene.output.dir.clone());
-    let prepared = match rundir::prepare(&out_dir, &inputs(&ls), option) {
-        Ok(p) => p,
-        Err(e) => {
-            errln!("error: {e}");
-            return 2;
-        }
-    };
-    if !prepared.cleared.is_empty() {
-        errln!(
-            "note: {} held an earlier run: removed its {} file(s) ({}{})",
-            out_dir.display(),
-            prepared.cleared.len(),
-            prepared.cleared.iter().take(6).cloned().collect::<Vec<_>>().join(", "),
-            if prepared.cleared.len() > 6 { ", ..." } else { "" }
-        );
-    }
-    if !prepared.kept.is_empty() {
-        errln!(
-            "note: {}: kept {} file(s) that Talus did not write ({})",
-            out_dir.display(),
-            prepared.kept.len(),
-            prepared.kept.join(", ")
-        );
+    if let Err(c) = prepare_dir(&ls, &out_dir, option) {
+        return c;
     }
     let stop = match StopFlag::install() {
         Ok(s) => s,
@@ -271,6 +250,36 @@ pub fn run(
     info.wall_seconds = result.wall;
     info.output_seconds = result.out_secs;
     finish(&b, &mut output, result.end, info, quiet, dt, &out_dir, &stop)
+}
+
+/// Makes `out_dir` ready for this run (`rundir::prepare`) and says what was cleared or kept; the
+/// exit code on refusal.
+fn prepare_dir(ls: &LoadedScene, out_dir: &Path, option: &str) -> Result<(), u8> {
+    let prepared = match rundir::prepare(out_dir, &inputs(ls), option) {
+        Ok(p) => p,
+        Err(e) => {
+            errln!("error: {e}");
+            return Err(2);
+        }
+    };
+    if !prepared.cleared.is_empty() {
+        errln!(
+            "note: {} held an earlier run: removed its {} file(s) ({}{})",
+            out_dir.display(),
+            prepared.cleared.len(),
+            prepared.cleared.iter().take(6).cloned().collect::<Vec<_>>().join(", "),
+            if prepared.cleared.len() > 6 { ", ..." } else { "" }
+        );
+    }
+    if !prepared.kept.is_empty() {
+        errln!(
+            "note: {}: kept {} file(s) that Talus did not write ({})",
+            out_dir.display(),
+            prepared.kept.len(),
+            prepared.kept.join(", ")
+        );
+    }
+    Ok(())
 }
 
 /// How the time loop ended.

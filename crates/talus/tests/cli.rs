@@ -3,30 +3,9 @@
 //! LIGGGHTS.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn talus() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_talus"))
-}
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("talus-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn run(args: &[&str]) -> Output {
-    talus().args(args).output().expect("talus runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+mod common;
+use common::*;
 
 /// A small scene: spheres packed in a box of planes, falling under gravity.
 fn box_scene(dir: &Path, extra: &str) -> PathBuf {

@@ -4,17 +4,13 @@
 //! (the documented `flank_angle_deg=nan` of `repose` excepted). The default run is about
 //! three hundred executions; the `#[ignore]`d `_long` test runs 2000.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 use talus_core::rng::Rng;
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("talus-fuzzcli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod common;
+use common::*;
 
 const SPECIAL: [&str; 26] = [
     "0",
@@ -154,33 +150,7 @@ fn command(rng: &mut Rng, d: &Path) -> Vec<String> {
 }
 
 fn fixtures(d: &Path) {
-    let v = |k: usize| {
-        [
-            0.01 * (k & 1) as f64,
-            0.01 * ((k >> 1) & 1) as f64,
-            0.01 * ((k >> 2) & 1) as f64,
-        ]
-    };
-    let quads = [
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ];
-    let mut stl = String::from("solid box\n");
-    for q in quads {
-        for t in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
-            stl += "facet normal 0 0 0\nouter loop\n";
-            for k in t {
-                let p = v(k);
-                stl += &format!("vertex {} {} {}\n", p[0], p[1], p[2]);
-            }
-            stl += "endloop\nendfacet\n";
-        }
-    }
-    std::fs::write(d.join("cube.stl"), stl + "endsolid box\n").unwrap();
+    std::fs::write(d.join("cube.stl"), cube_stl(0.01)).unwrap();
     std::fs::write(d.join("p.csv"), "id,x,y,z\n1,0,0.1,0\n2,0,0.2,0\n").unwrap();
     std::fs::write(
         d.join("scene.toml"),

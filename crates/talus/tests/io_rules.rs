@@ -7,36 +7,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-fn talus() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_talus"))
-}
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("talus-io13-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn run_in(dir: &Path, args: &[&str]) -> Output {
-    talus().current_dir(dir).args(args).output().expect("talus runs")
-}
-
-fn run(args: &[&str]) -> Output {
-    talus().args(args).output().expect("talus runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn summary(dir: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
-}
+mod common;
+use common::*;
 
 /// 300 spheres falling in a box of planes, for `end_time` seconds (20 000 steps per second).
 fn box_scene(dir: &Path, end_time: &str, output: &str) -> PathBuf {
@@ -593,31 +565,6 @@ fn whole_numbers_written_as_floats_name_the_key_and_the_number_to_write() {
         "{}",
         stderr(&o)
     );
-}
-
-/// An ASCII STL of the box [0,a]^3.
-fn cube_stl(a: f64) -> String {
-    let v = |k: usize| [a * (k & 1) as f64, a * ((k >> 1) & 1) as f64, a * ((k >> 2) & 1) as f64];
-    let quads = [
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ];
-    let mut out = String::from("solid box\n");
-    for q in quads {
-        for t in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
-            out += "facet normal 0 0 0\nouter loop\n";
-            for k in t {
-                let p = v(k);
-                out += &format!("vertex {} {} {}\n", p[0], p[1], p[2]);
-            }
-            out += "endloop\nendfacet\n";
-        }
-    }
-    out + "endsolid box\n"
 }
 
 #[test]

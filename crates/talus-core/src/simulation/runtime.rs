@@ -152,10 +152,11 @@ impl Simulation {
     /// step first rebuilds the neighbour lists and evaluates the forces with the new particles
     /// (without advancing contact histories).
     pub fn add_particles(&mut self, specs: &[ParticleSpec]) -> Result<(), RuntimeError> {
-        let mut ids: HashSet<u64> = self.particles.id.iter().copied().collect();
+        // ids in the simulation through its id map; ids within this batch in a set of their own
+        let mut batch: HashSet<u64> = HashSet::with_capacity(specs.len());
         let mut ready = Vec::with_capacity(specs.len());
         for s in specs {
-            if !ids.insert(s.id) || self.to_remove.contains(&s.id) {
+            if self.index_of(s.id).is_some() || !batch.insert(s.id) {
                 return Err(RuntimeError::DuplicateId(s.id));
             }
             let r = resolve(s, &self.shapes, &self.materials)?;

@@ -3,9 +3,10 @@
 //! 3-vector ([`Vec3`], [`V3x4`]) and its per-lane booleans.
 //!
 //! A law is written once, with branches on per-contact values turned into
-//! [`SimdReal::select`]s between values computed as the scalar code computes them. Every lane of
-//! an [`F64x4`] operation is the one IEEE 754 operation of the scalar code (exactly rounded lane
-//! by lane, and nothing fused), and [`V3x4`] evaluates dot and cross products in glam's order, so
+//! [`SimdReal::select`]s between values computed as the scalar code computes them (under
+//! [`SimdReal::needs`], which makes them plain branches at one lane). Every lane of an
+//! [`F64x4`] operation is the one IEEE 754 operation of the scalar code (exactly rounded lane by
+//! lane, and nothing fused), and [`V3x4`] evaluates dot and cross products in glam's order, so
 //! each lane of a batch gives the f64 instance's result bit for bit.
 
 // Lane loops index several arrays by the lane number on purpose: that is the form that vectorises.
@@ -45,6 +46,10 @@ pub trait SimdReal:
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
     /// Whether some lane of `m` is set.
     fn any(m: Self::Mask) -> bool;
+    /// Whether to evaluate a branch that is taken in the lanes of `m` (and select its result
+    /// there): for one lane, whether it is taken, which makes it a plain branch; for a batch,
+    /// always, which keeps the kernel free of branches on per-contact values.
+    fn needs(m: Self::Mask) -> bool;
 }
 
 /// A 3-vector of a [`SimdReal`], with glam's `DVec3` evaluation order.
@@ -98,6 +103,10 @@ impl SimdReal for Real {
     }
     #[inline(always)]
     fn any(m: bool) -> bool {
+        m
+    }
+    #[inline(always)]
+    fn needs(m: bool) -> bool {
         m
     }
 }
@@ -226,6 +235,10 @@ impl SimdReal for F64x4 {
     #[inline(always)]
     fn any(m: Mask4) -> bool {
         m.0.iter().any(|&b| b)
+    }
+    #[inline(always)]
+    fn needs(_: Mask4) -> bool {
+        true
     }
 }
 

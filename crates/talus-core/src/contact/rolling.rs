@@ -22,10 +22,13 @@ pub fn epsd2<N: SimdReal>(
 ) -> N::Vec3 {
     let w_t = omega_rel - n.scale(omega_rel.dot(n));
     let kr = kt * reff * reff;
-    let m = *hist + w_t.scale(N::splat(dt)).scale(kr);
+    let mut m = *hist + w_t.scale(N::splat(dt)).scale(kr);
     let m_max = fn_total.abs() * reff * mu_r;
     let mag = m.length();
-    let m = N::Vec3::select(mag.simd_gt(m_max), m.scale(m_max / mag), m);
+    let capped = mag.simd_gt(m_max);
+    if N::needs(capped) {
+        m = N::Vec3::select(capped, m.scale(m_max / mag), m);
+    }
     if update {
         *hist = m;
     }

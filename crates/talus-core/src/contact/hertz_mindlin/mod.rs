@@ -6,7 +6,8 @@
 //! the law of one contact ([`pair_force`], [`wall_force`]); at four lanes it is the batched
 //! sphere kernel of [`batch`], which gives each lane the f64 result bit for bit. Branches on
 //! per-contact values are per-lane selects between values computed as the scalar law computes
-//! them; the options and `update` are the same for every lane and stay branches.
+//! them (plain branches at one lane, [`SimdReal::needs`]); the options and `update` are the same
+//! for every lane and stay branches.
 
 pub mod batch;
 
@@ -112,14 +113,20 @@ pub fn normal_tangential_of<N: SimdReal>(
     let ft_friction = p.friction * fn_total.abs();
     let ft_shear = kt * shrmag;
     let ft_el = s.scale(-kt);
-    // Gross slip: the elastic force capped (none from a zero spring), the spring rescaled, no
-    // viscous term; stick: elastic plus viscous.
+    // Stick: elastic plus viscous. Gross slip: the elastic force capped (none from a zero
+    // spring), the spring rescaled, no viscous term.
+    let mut ft = ft_el - k.vtr.scale(gammat);
     let slip = ft_shear.simd_gt(ft_friction);
-    let nonzero = shrmag.simd_ne(N::splat(0.0));
-    let ft_slip = N::Vec3::select(nonzero, ft_el.scale(ft_friction / ft_shear), N::Vec3::default());
-    let ft = N::Vec3::select(slip, ft_slip, ft_el - k.vtr.scale(gammat));
+    if N::needs(slip) {
+        let nonzero = shrmag.simd_ne(N::splat(0.0));
+        let ft_slip = N::Vec3::select(nonzero, ft_el.scale(ft_friction / ft_shear), N::Vec3::default());
+        ft = N::Vec3::select(slip, ft_slip, ft);
+        if update {
+            s = N::Vec3::select(slip & nonzero, (-ft).unscale(kt), s);
+        }
+    }
     if update {
-        *shear = N::Vec3::select(slip & nonzero, (-ft).unscale(kt), s);
+        *shear = s;
     }
     NormalTangential { fn_total, ft, kt }
 }

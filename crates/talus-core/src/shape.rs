@@ -6,7 +6,7 @@
 //! frame into the world, so that a file vertex v lands at `x + R(q_file)(v − c)`. Internally
 //! Talus stores `q_body = q_file · body_to_file`, which maps body-frame vectors into the world.
 
-use crate::geometry::convex::ConvexPolyhedron;
+use crate::geometry::convex::{ConvexPolyhedron, HullGap};
 use crate::mesh::mass::mass_properties;
 use crate::mesh::TriMesh;
 use crate::{Quat, Real, Vec3};
@@ -32,20 +32,45 @@ pub struct MeshShape {
     /// The surface as a convex polyhedron (coplanar triangles merged), for the exact contact
     /// geometry; `None` when the shape is not convex.
     pub convex: Option<ConvexPolyhedron>,
+    /// Set when the mesh is convex only to its coordinates' precision: `convex` is then the
+    /// convex hull of its vertices, and this says how far the mesh lies inside it (positions in
+    /// the file frame).
+    pub hull_gap: Option<HullGap>,
+    /// Why `convex` is `None` (how far from convex the mesh is, and where, in the file frame).
+    pub not_convex: Option<String>,
 }
 
 impl MeshShape {
-    /// Prepares a shape from its (checked, scaled) file-frame mesh.
+    /// Prepares a shape from its (checked, scaled) file-frame mesh, its coordinates taken as
+    /// exact.
     pub fn new(file_mesh: &TriMesh, curvature_factor: Real) -> Self {
+        Self::with_precision(file_mesh, curvature_factor, 0.0)
+    }
+
+    /// [`MeshShape::new`] for coordinates rounded to `precision` (a length: what a file's number
+    /// format resolves, e.g. half a float32 step of the largest coordinate of a binary STL): a
+    /// mesh convex to that precision is accepted as convex
+    /// ([`ConvexPolyhedron::from_mesh_within`]).
+    pub fn with_precision(file_mesh: &TriMesh, curvature_factor: Real, precision: Real) -> Self {
         let mp = mass_properties(file_mesh);
         let body_to_file = Quat::from_mat3(&mp.principal_axes).normalize();
         let to_body = body_to_file.inverse();
         let c = mp.centroid;
         let body_mesh = file_mesh.map(|v| to_body * (v - c));
         let bounding_radius = body_mesh.bounding_radius(Vec3::ZERO);
-        let convex = ConvexPolyhedron::from_mesh(&body_mesh).ok();
+        // the gap's positions are reported in the file's frame, where the user can find them
+        let to_file = |v: Vec3| body_to_file * v + c;
+        let (convex, hull_gap, not_convex) = match ConvexPolyhedron::from_mesh_within(&body_mesh, precision) {
+            Ok((p, gap)) => (Some(p), gap.map(|g| g.mapped(to_file)), None),
+            Err(mut e) => {
+                e.gap = e.gap.map(|g| Box::new(g.mapped(to_file)));
+                (None, None, Some(e.describe()))
+            }
+        };
         MeshShape {
             convex,
+            hull_gap,
+            not_convex,
             body_mesh,
             volume: mp.volume,
             unit_inertia: mp.principal_moments,

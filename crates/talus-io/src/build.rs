@@ -534,6 +534,9 @@ fn load_mesh_shape_as(
     curvature_factor: f64,
     scale_key: &str,
 ) -> Result<(MeshShape, Vec<String>), InputError> {
-    let (mesh, warnings) = crate::stl::read_mesh_as(path, scale, scale_key)?;
-    Ok((MeshShape::new(&mesh, curvature_factor), warnings))
+    let file = crate::stl::read_mesh_file(path, scale, scale_key)?;
+    Ok((
+        MeshShape::with_precision(&file.mesh, curvature_factor, file.precision),
+        file.warnings,
+    ))
 }

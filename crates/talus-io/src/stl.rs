@@ -22,6 +22,12 @@ const KEYWORDS: [&str; 9] = [
 
 /// Reads an STL file into raw triangles (corners in file order, f32 widened to f64).
 pub fn read_stl(path: &Path) -> Result<Vec<[Vec3; 3]>, InputError> {
+    read_stl_with_precision(path).map(|r| r.0)
+}
+
+/// [`read_stl`], with the relative precision of the file's numbers (see
+/// [`parse_stl_with_precision`]).
+pub fn read_stl_with_precision(path: &Path) -> Result<(Vec<[Vec3; 3]>, f64), InputError> {
     let bytes = std::fs::read(path).map_err(|e| {
         InputError::new(
             path,
@@ -30,7 +36,7 @@ pub fn read_stl(path: &Path) -> Result<Vec<[Vec3; 3]>, InputError> {
             "check the path and the file's permissions",
         )
     })?;
-    parse_stl(&bytes, path)
+    parse_stl_with_precision(&bytes, path)
 }
 
 /// Smallest and largest mesh size (bounding-box diagonal, after scaling) that Talus computes
@@ -49,7 +55,24 @@ pub fn read_mesh(path: &Path, scale: f64) -> Result<(TriMesh, Vec<String>), Inpu
 /// `shapes.NAME.scale`): a scale that makes the mesh smaller or larger than
 /// [`MESH_SIZE_RANGE`] is blamed on the scale, not on the file.
 pub fn read_mesh_as(path: &Path, scale: f64, scale_key: &str) -> Result<(TriMesh, Vec<String>), InputError> {
-    let raw = read_stl(path)?;
+    read_mesh_file(path, scale, scale_key).map(|m| (m.mesh, m.warnings))
+}
+
+/// A checked mesh read from an STL file.
+pub struct MeshFile {
+    /// The closed, outward-oriented, scaled mesh.
+    pub mesh: TriMesh,
+    /// What the file's number format resolves, as a length after scaling: the rounding bound
+    /// of its largest coordinate (half a float32 step for binary STL; half a unit of the last
+    /// digit written for ASCII STL).
+    pub precision: f64,
+    /// Repairs made.
+    pub warnings: Vec<String>,
+}
+
+/// [`read_mesh_as`], with the file's precision.
+pub fn read_mesh_file(path: &Path, scale: f64, scale_key: &str) -> Result<MeshFile, InputError> {
+    let (raw, rel) = read_stl_with_precision(path)?;
     if let Some(why) = scale_problem(&raw, scale) {
         let hint = if scale == 1.0 {
             format!("give the mesh a scale in metres ({scale_key}), e.g. 0.001 for a file in mm")
@@ -75,10 +98,16 @@ pub fn read_mesh_as(path: &Path, scale: f64, scale_key: &str) -> Result<(TriMesh
              Intersections, then fix or remesh), or join overlapping parts with a Boolean union",
         )
     };
+    let largest = raw.iter().flatten().map(|v| v.abs().max_element()).fold(0.0, f64::max);
+    let precision = rel * largest * scale;
     match repair::build(&scaled) {
         Ok((mesh, warnings)) => match crate::intersect::self_intersection(&mesh) {
             Some(x) => Err(crossing_error(x, &mesh)),
-            None => Ok((mesh, warnings)),
+            None => Ok(MeshFile {
+                mesh,
+                precision,
+                warnings,
+            }),
         },
         Err(e @ MeshError::ZeroVolume { .. }) => {
             // say where it crosses itself, if it does
@@ -150,6 +179,17 @@ pub fn mesh_error(path: &Path, e: &MeshError) -> InputError {
 
 /// Parses the bytes of an STL file; `path` only names the file in errors.
 pub fn parse_stl(bytes: &[u8], path: &Path) -> Result<Vec<[Vec3; 3]>, InputError> {
+    parse_stl_with_precision(bytes, path).map(|r| r.0)
+}
+
+/// Relative rounding bound of binary STL's float32 coordinates: half a step, 2⁻²⁴ of the value.
+pub const FLOAT32_PRECISION: f64 = f32::EPSILON as f64 / 2.0;
+
+/// [`parse_stl`], with the relative precision of the file's coordinates: [`FLOAT32_PRECISION`]
+/// for binary STL; for ASCII STL half a unit of the last of the most significant digits any
+/// coordinate is written with (7 digits: 5e-7), relative to the largest coordinate (an
+/// exporter writes every number in one format; those with fewer digits lost trailing zeros).
+pub fn parse_stl_with_precision(bytes: &[u8], path: &Path) -> Result<(Vec<[Vec3; 3]>, f64), InputError> {
     if bytes.is_empty() {
         return Err(InputError::new(
             path,
@@ -165,7 +205,7 @@ pub fn parse_stl(bytes: &[u8], path: &Path) -> Result<Vec<[Vec3; 3]>, InputError
     });
     if let Some((n, expected)) = count {
         if expected == len {
-            return parse_binary(bytes, n as usize, path);
+            return parse_binary(bytes, n as usize, path).map(|t| (t, FLOAT32_PRECISION));
         }
     }
     let text = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
@@ -257,6 +297,8 @@ struct Tokens<'a> {
     text: &'a [u8],
     pos: usize,
     line: usize,
+    /// The most significant digits of a coordinate read so far.
+    digits: usize,
 }
 
 impl<'a> Tokens<'a> {
@@ -328,7 +370,10 @@ fn vertex_coordinates(toks: &mut Tokens, path: &Path, vline: usize, facet_line: 
         let s = String::from_utf8_lossy(t);
         let lower = s.to_ascii_lowercase();
         match s.parse::<f64>() {
-            Ok(v) if v.is_finite() => *x = v,
+            Ok(v) if v.is_finite() => {
+                *x = v;
+                toks.digits = toks.digits.max(significant_digits(t));
+            }
             _ if lower.contains("nan") || lower.contains("inf") || lower.contains("#ind") => {
                 return Err(err(
                     l,
@@ -362,11 +407,27 @@ fn vertex_coordinates(toks: &mut Tokens, path: &Path, vline: usize, facet_line: 
     Ok(Vec3::from(xyz))
 }
 
-fn parse_ascii(text: &[u8], path: &Path) -> Result<Vec<[Vec3; 3]>, InputError> {
+/// Significant digits of a decimal number as written ("0.001230" has 4, "1.5e-3" 2).
+fn significant_digits(t: &[u8]) -> usize {
+    let mantissa = t.split(|&b| b == b'e' || b == b'E').next().unwrap_or_default();
+    mantissa
+        .iter()
+        .filter(|b| b.is_ascii_digit())
+        .skip_while(|&&b| b == b'0')
+        .count()
+}
+
+/// Triangles and the relative precision (see [`parse_stl_with_precision`]).
+fn parse_ascii(text: &[u8], path: &Path) -> Result<(Vec<[Vec3; 3]>, f64), InputError> {
     let err = |line: usize, message: String, hint: &str| InputError::new(path, format!("line {line}"), message, hint);
     let grammar = "ASCII STL is: solid NAME / facet normal nx ny nz / outer loop / vertex x y z (three times) / \
                    endloop / endfacet ... / endsolid NAME";
-    let mut toks = Tokens { text, pos: 0, line: 1 };
+    let mut toks = Tokens {
+        text,
+        pos: 0,
+        line: 1,
+        digits: 0,
+    };
     let mut out = Vec::new();
     let (first, _) = toks.next().expect("starts with 'solid'");
     debug_assert!(first.eq_ignore_ascii_case(b"solid"));
@@ -453,7 +514,13 @@ fn parse_ascii(text: &[u8], path: &Path) -> Result<Vec<[Vec3; 3]>, InputError> {
             "export the mesh again, with the object selected",
         ));
     }
-    Ok(out)
+    // 17 digits hold any f64 exactly: below that, half a unit of the last digit
+    let rel = if toks.digits >= 17 {
+        f64::EPSILON / 2.0
+    } else {
+        0.5 * 10f64.powi(1 - toks.digits as i32)
+    };
+    Ok((out, rel))
 }
 
 /// The bytes of a binary STL holding `triangles` (normals from the vertex order, header not

@@ -10,18 +10,23 @@ use talus_io::vtk::{write_image_vti_file, DataArray};
 
 /// Reads, scales and checks a mesh; prints the repairs as warnings. Exit code 2 on failure.
 fn load(path: &Path, scale: f64) -> Result<TriMesh, u8> {
+    load_with_precision(path, scale).map(|m| m.0)
+}
+
+/// [`load`], with the precision of the file's coordinates (a length).
+fn load_with_precision(path: &Path, scale: f64) -> Result<(TriMesh, f64), u8> {
     if !(scale > 0.0 && scale.is_finite()) {
         errln!("error: --scale {scale}: must be positive\n  fix: e.g. --scale 0.001 for a file in mm");
         return Err(2);
     }
-    let (mesh, warnings) = talus_io::stl::read_mesh_as(path, scale, "--scale").map_err(|e| {
+    let file = talus_io::stl::read_mesh_file(path, scale, "--scale").map_err(|e| {
         errln!("error: {e}");
         2u8
     })?;
-    for w in warnings {
+    for w in file.warnings {
         errln!("warning: {}: {w}", path.display());
     }
-    Ok(mesh)
+    Ok((file.mesh, file.precision))
 }
 
 /// Exit code 2, with a message naming `what`, when a result to print is not finite (no NaN or
@@ -280,27 +285,42 @@ pub fn parse_overlap_a(s: &str) -> Result<OverlapA, String> {
     }
 }
 
-fn convex(path: &Path, mesh: &TriMesh) -> Result<ConvexPolyhedron, u8> {
-    ConvexPolyhedron::from_mesh(mesh).map_err(|why| {
-        errln!(
-            "error: {}: {why}\n  fix: talus overlap and the contact model need convex shapes",
-            path.display()
-        );
-        2
-    })
+/// The mesh as a convex polyhedron (its hull when it is convex only to the file's precision,
+/// with a warning); exit code 2 when it is not convex.
+fn convex(path: &Path, (mesh, precision): &(TriMesh, f64)) -> Result<ConvexPolyhedron, u8> {
+    match ConvexPolyhedron::from_mesh_within(mesh, *precision) {
+        Ok((p, gap)) => {
+            if let Some(gap) = gap {
+                errln!(
+                    "warning: {}: the mesh is convex only to the file's precision: {}; its convex hull is used",
+                    path.display(),
+                    gap.describe()
+                );
+            }
+            Ok(p)
+        }
+        Err(why) => {
+            errln!(
+                "error: {}: {}\n  fix: talus overlap and the contact model need convex shapes",
+                path.display(),
+                why.describe()
+            );
+            Err(2)
+        }
+    }
 }
 
 pub fn overlap(a: &OverlapA, b_path: &Path, scale: f64, translate: Vec3, rotate: Quat, json: bool) -> u8 {
-    let b_mesh = match load(b_path, scale) {
+    let b_file = match load_with_precision(b_path, scale) {
         Ok(m) => m,
         Err(c) => return c,
     };
-    let b = match convex(b_path, &b_mesh) {
+    let b = match convex(b_path, &b_file) {
         Ok(c) => c,
         Err(c) => return c,
     };
     // B is rotated about its centre of mass, then translated: y ↦ q y + t
-    let c = mass_properties(&b_mesh).centroid;
+    let c = mass_properties(&b_file.0).centroid;
     let t = c + translate - rotate * c;
     // (volume, centroid, normal from A toward B, area), all in the common (A's file) frame
     let scratch = &mut ClipScratch::default();
@@ -313,11 +333,11 @@ pub fn overlap(a: &OverlapA, b_path: &Path, scale: f64, translate: Vec3, rotate:
             })
         }
         OverlapA::Mesh(path) => {
-            let a_mesh = match load(path, scale) {
+            let a_file = match load_with_precision(path, scale) {
                 Ok(m) => m,
                 Err(c) => return c,
             };
-            let a = match convex(path, &a_mesh) {
+            let a = match convex(path, &a_file) {
                 Ok(c) => c,
                 Err(c) => return c,
             };

@@ -808,3 +808,96 @@ fn rolling_friction_on_mesh_particles_is_not_ignored_silently() {
         stderr(&o)
     );
 }
+
+/// Binary STL bytes (float32 corners) of a cube of side `a` turned by `angle` about (1, 2, 3).
+fn turned_cube_stl(a: f64, angle: f64, dent: f64) -> Vec<u8> {
+    let axis = [1.0f64, 2.0, 3.0].map(|x| x / 14f64.sqrt());
+    let (s, c) = angle.sin_cos();
+    let turn = |p: [f64; 3]| -> [f64; 3] {
+        // Rodrigues' rotation
+        let k = axis;
+        let dot = k[0] * p[0] + k[1] * p[1] + k[2] * p[2];
+        let cr = [
+            k[1] * p[2] - k[2] * p[1],
+            k[2] * p[0] - k[0] * p[2],
+            k[0] * p[1] - k[1] * p[0],
+        ];
+        [0, 1, 2].map(|i| p[i] * c + cr[i] * s + k[i] * dot * (1.0 - c))
+    };
+    let corner = |i: usize| {
+        let p = [i & 1, (i >> 1) & 1, (i >> 2) & 1].map(|b| (b as f64 - 0.5) * a);
+        // corner 7 pushed in along the diagonal by `dent` (relative to a)
+        let p = if i == 7 { p.map(|x| x * (1.0 - dent)) } else { p };
+        turn(p)
+    };
+    let quads = [
+        [0, 2, 3, 1],
+        [4, 5, 7, 6],
+        [0, 1, 5, 4],
+        [2, 6, 7, 3],
+        [0, 4, 6, 2],
+        [1, 3, 7, 5],
+    ];
+    let mut out = vec![0u8; 80];
+    out.extend_from_slice(&12u32.to_le_bytes());
+    for q in quads {
+        for t in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
+            out.extend_from_slice(&[0u8; 12]);
+            for v in t {
+                for x in corner(v) {
+                    out.extend_from_slice(&(x as f32).to_le_bytes());
+                }
+            }
+            out.extend_from_slice(&[0u8; 2]);
+        }
+    }
+    out
+}
+
+#[test]
+fn convex_meshes_exported_in_float32_are_accepted_and_dents_located() {
+    let d = tmp("float32-cubes");
+    let scene = |file: &str| {
+        format!(
+            "[simulation]\ndt = 1e-6\nend_time = 1e-5\n[materials.m]\ndensity = 2500.0\nyoungs_modulus = 1e7\n\
+             poisson_ratio = 0.3\n[interactions.default]\nrestitution = 0.5\nfriction = 0.3\n[shapes.cube]\n\
+             kind = \"mesh\"\nfile = \"{file}\"\nscale = 0.001\n[particles.a]\nkind = \"pack\"\n\
+             region = {{ box = {{ min = [0.0, 0.0, 0.0], max = [0.1, 0.1, 0.1] }} }}\ncount = 5\nshape = \"cube\"\n\
+             material = \"m\"\n"
+        )
+    };
+    // turned cubes whose faces fold inward by a float32 step: all accepted, some through the hull
+    let mut hulls = 0;
+    for k in 0..8 {
+        std::fs::write(
+            d.join(format!("cube{k}.stl")),
+            turned_cube_stl(10.0, 0.3 + 0.41 * k as f64, 0.0),
+        )
+        .unwrap();
+        std::fs::write(d.join(format!("cube{k}.toml")), scene(&format!("cube{k}.stl"))).unwrap();
+        let o = run_in(&d, &["check", &format!("cube{k}.toml")]);
+        assert!(o.status.success(), "cube {k}: {}", stderr(&o));
+        if stderr(&o).contains("convex only to its coordinates' precision") {
+            hulls += 1;
+        }
+    }
+    assert!(hulls > 0, "no turned cube needed the hull: the test does not test it");
+    // a corner pushed in by 1 % of the diagonal: refused, saying how far and where
+    std::fs::write(d.join("dent.stl"), turned_cube_stl(10.0, 0.3, 0.01)).unwrap();
+    std::fs::write(d.join("dent.toml"), scene("dent.stl")).unwrap();
+    let o = run_in(&d, &["check", "dent.toml"]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("shapes.cube") && e.contains("not convex") && e.contains("of its size"),
+        "{e}"
+    );
+    // and `talus overlap` says the same of the file
+    let o = run_in(&d, &["overlap", "plane:0,0,1,0", "dent.stl", "--scale", "0.001"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("not convex") && stderr(&o).contains(" at "),
+        "{}",
+        stderr(&o)
+    );
+}

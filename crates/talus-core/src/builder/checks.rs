@@ -41,19 +41,29 @@ pub fn coefficients(b: &SceneBuilder, parts: &[Part]) -> Vec<BuildError> {
         .collect()
 }
 
-/// The mesh contact model needs convex shapes, and sphere–mesh contacts are not modelled.
-pub fn shapes_supported(b: &SceneBuilder, parts: &[Part]) -> Vec<BuildError> {
+/// The mesh contact model needs convex shapes, and sphere–mesh contacts are not modelled. A
+/// shape convex only to its coordinates' precision draws a warning saying how far it lies
+/// inside the convex hull that stands for it.
+pub fn shapes_supported(b: &SceneBuilder, parts: &[Part], warnings: &mut Vec<String>) -> Vec<BuildError> {
     let mut e = Vec::new();
     let mut used: Vec<u32> = parts.iter().map(|p| p.0.shape).collect();
     used.sort_unstable();
     used.dedup();
     for &si in &used {
         if let Shape::Mesh(m) = &b.shapes[si as usize] {
+            if let Some(gap) = &m.hull_gap {
+                warnings.push(format!(
+                    "shape '{}' is convex only to its coordinates' precision: {}; its contacts use the convex hull",
+                    b.shape_names[si as usize],
+                    gap.describe()
+                ));
+            }
             if m.convex.is_none() {
                 let n = &b.shape_names[si as usize];
+                let why = m.not_convex.as_deref().unwrap_or("the mesh is not convex");
                 e.push(BuildError::new(
                     format!("shapes.{n}"),
-                    format!("shape '{n}' is not convex: the volumetric contact model supports convex shapes only"),
+                    format!("shape '{n}': {why}; the volumetric contact model supports convex shapes only"),
                     "use a convex mesh (e.g. its convex hull); contacts of non-convex particles are planned",
                 ));
             }

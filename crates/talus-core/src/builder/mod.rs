@@ -365,7 +365,9 @@ impl SceneBuilder {
         for (init, rigid) in &parts {
             runtime::push(&mut particles, init, *rigid);
         }
-        let mut errs = checks::shapes_supported(&self, &parts);
+        let mut shape_warnings = Vec::new();
+        let mut errs = checks::shapes_supported(&self, &parts, &mut shape_warnings);
+        self.warnings.extend(shape_warnings);
         let far = checks::extent(&parts);
         let spread_out = far.is_empty();
         errs.extend(far);

@@ -39,18 +39,21 @@
 //! grown, and what a scratch holds from earlier calls never changes a result.
 //!
 //! Files: `polyhedron` builds a [`ConvexPolyhedron`] from a mesh (faces, planes, vertex graph);
+//! `fit` accepts meshes convex only to their file's precision (through the convex hull);
 //! `cut` is the cut of a vertex graph by one plane; `clip` the early exits, the reference face,
 //! the remembered witness face and the sequence of cuts; `integrate` the volume, centroid and
 //! vector area of the clipped piece; `tests` the checks, by concern.
 
 mod clip;
 mod cut;
+mod fit;
 mod integrate;
 mod polyhedron;
 #[cfg(test)]
 mod tests;
 
 pub use clip::ClipScratch;
+pub use fit::{HullGap, NotConvex, MAX_FIT_DEPTH, PRECISION_FACTOR};
 pub use polyhedron::{ConvexPolyhedron, Face, CONVEX_TOLERANCE};
 
 use crate::{Quat, Real, Vec3};

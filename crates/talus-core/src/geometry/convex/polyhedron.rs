@@ -82,6 +82,13 @@ impl ConvexPolyhedron {
     /// [`Self::from_mesh`] with a chosen relative tolerance (for meshes whose coordinates were
     /// rounded, e.g. an STL file with 6 decimals, where flat faces are flat only to ~1e-6).
     pub fn from_mesh_with_tolerance(mesh: &TriMesh, rel_tol: Real) -> Result<Self, String> {
+        let hull = crate::mesh::hull::convex_hull(&mesh.vertices).ok();
+        Self::build(mesh, rel_tol, hull.as_deref())
+    }
+
+    /// [`Self::from_mesh_with_tolerance`] given the convex hull of the mesh's vertices (its
+    /// triangles, indices into the mesh's vertices), or `None` when there is none.
+    pub(super) fn build(mesh: &TriMesh, rel_tol: Real, hull: Option<&[[u32; 3]]>) -> Result<Self, String> {
         let nt = mesh.triangles.len();
         if nt < 4 {
             return Err(format!("{nt} triangles cannot close a solid"));
@@ -98,8 +105,9 @@ impl ConvexPolyhedron {
         let (group, groups) = planar_regions(mesh, &edges, tol)?;
         let mut loops = boundary_loops(mesh, &edges, &group, &groups)?;
         drop_straight_corners(&mut loops, mesh.vertices.len())?;
-        let vertices = compact_corners(mesh, &mut loops);
-        let faces = face_planes(mesh, loops, &groups, &vertices, centre, tol)?;
+        let (vertices, from) = compact_corners(mesh, &mut loops);
+        let support = Support::of(mesh, hull);
+        let faces = face_planes(mesh, loops, &groups, (&vertices, &from), (centre, tol), &support)?;
 
         let bounding_radius = vertices.iter().map(|v| v.distance(centre)).fold(0.0, Real::max);
         let origin_radius = vertices.iter().map(|v| v.length()).fold(0.0, Real::max);
@@ -272,33 +280,37 @@ fn drop_straight_corners(loops: &mut [Vec<u32>], nv: usize) -> Result<(), String
     Ok(())
 }
 
-/// Compacts the corners in order of first appearance: their positions, and the loops renumbered.
-fn compact_corners(mesh: &TriMesh, loops: &mut [Vec<u32>]) -> Vec<Vec3> {
+/// Compacts the corners in order of first appearance: their positions and mesh indices, and the
+/// loops renumbered.
+fn compact_corners(mesh: &TriMesh, loops: &mut [Vec<u32>]) -> (Vec<Vec3>, Vec<u32>) {
     let mut remap = vec![u32::MAX; mesh.vertices.len()];
-    let mut vertices = Vec::new();
+    let (mut vertices, mut from) = (Vec::new(), Vec::new());
     for lp in loops.iter_mut() {
         for v in lp.iter_mut() {
             if remap[*v as usize] == u32::MAX {
                 remap[*v as usize] = vertices.len() as u32;
                 vertices.push(mesh.vertices[*v as usize]);
+                from.push(*v);
             }
             *v = remap[*v as usize];
         }
     }
-    vertices
+    (vertices, from)
 }
 
 /// The faces with their planes (Newell's normal of the loop; offset: mean over its corners),
 /// then convexity: every mesh vertex behind or within tol of every face plane, every face flat
-/// within tol.
+/// within tol. `corners` holds the corners' positions and their mesh indices.
 fn face_planes(
     mesh: &TriMesh,
     loops: Vec<Vec<u32>>,
     groups: &[Vec<u32>],
-    vertices: &[Vec3],
-    centre: Vec3,
-    tol: Real,
+    corners: (&[Vec3], &[u32]),
+    (centre, tol): (Vec3, Real),
+    support: &Support,
 ) -> Result<Vec<Face>, String> {
+    let (vertices, from) = corners;
+    let mut hint = 0;
     let mut faces = Vec::with_capacity(loops.len());
     for (f, lp) in loops.into_iter().enumerate() {
         let mut nrm = Vec3::ZERO;
@@ -312,14 +324,13 @@ fn face_planes(
             return Err(format!("face {f} has zero area"));
         }
         let offset = lp.iter().map(|&v| normal.dot(vertices[v as usize])).sum::<Real>() / lp.len() as Real;
-        for (i, p) in mesh.vertices.iter().enumerate() {
-            let d = normal.dot(*p) - offset;
-            if d > tol {
-                return Err(format!(
-                    "vertex {i} lies {d:e} in front of the plane of face {f} (tolerance {tol:e}): the mesh is not \
-                     convex"
-                ));
-            }
+        let (i, top) = support.farthest(mesh, normal, from[lp[0] as usize], hint);
+        hint = i;
+        let d = top - offset;
+        if d > tol {
+            return Err(format!(
+                "vertex {i} lies {d:e} in front of the plane of face {f} (tolerance {tol:e}): the mesh is not convex"
+            ));
         }
         for &v in &groups[f] {
             for p in mesh.corners(v as usize) {
@@ -338,6 +349,78 @@ fn face_planes(
         });
     }
     Ok(faces)
+}
+
+/// The farthest mesh vertex along a direction, found by climbing the vertex graph of the convex
+/// hull of the mesh's vertices (on a convex polytope a vertex no neighbour of which is farther is
+/// the farthest): a few steps from a corner of the face being checked instead of a pass over
+/// every vertex, which made meshes of 1e6 triangles take hours.
+enum Support {
+    /// Neighbours of hull corner v (mesh indices): `nbr[start[v]..start[v + 1]]`; `start` has
+    /// an entry per mesh vertex (none for vertices inside the hull).
+    Hull { start: Vec<u32>, nbr: Vec<u32> },
+    /// No hull (flat or non-finite points): every vertex is tried.
+    All,
+}
+
+impl Support {
+    fn of(mesh: &TriMesh, hull: Option<&[[u32; 3]]>) -> Self {
+        let Some(tris) = hull else {
+            return Support::All;
+        };
+        let mut pairs: Vec<(u32, u32)> = tris
+            .iter()
+            .flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3])))
+            .collect();
+        pairs.sort_unstable();
+        let mut start = vec![0u32; mesh.vertices.len() + 1];
+        for &(a, _) in &pairs {
+            start[a as usize + 1] += 1;
+        }
+        for v in 0..mesh.vertices.len() {
+            start[v + 1] += start[v];
+        }
+        Support::Hull {
+            start,
+            nbr: pairs.into_iter().map(|p| p.1).collect(),
+        }
+    }
+
+    /// (index, n · position) of a vertex farthest along n, starting the climb at `first` when it
+    /// is a hull corner, else at `hint`.
+    fn farthest(&self, mesh: &TriMesh, n: Vec3, first: u32, hint: usize) -> (usize, Real) {
+        let at = |i: usize| n.dot(mesh.vertices[i]);
+        match self {
+            Support::All => (0..mesh.vertices.len())
+                .map(|i| (i, at(i)))
+                .fold((0, Real::NEG_INFINITY), |b, c| if c.1 > b.1 { c } else { b }),
+            Support::Hull { start, nbr } => {
+                let is_corner = |v: usize| start[v + 1] > start[v];
+                let mut cur = if is_corner(first as usize) {
+                    first as usize
+                } else {
+                    hint
+                };
+                if !is_corner(cur) {
+                    cur = (0..mesh.vertices.len()).find(|&v| is_corner(v)).unwrap_or(0);
+                }
+                let mut best = at(cur);
+                loop {
+                    let mut next = cur;
+                    for &w in &nbr[start[cur] as usize..start[cur + 1] as usize] {
+                        let d = at(w as usize);
+                        if d > best {
+                            (best, next) = (d, w as usize);
+                        }
+                    }
+                    if next == cur {
+                        return (cur, best);
+                    }
+                    cur = next;
+                }
+            }
+        }
+    }
 }
 
 /// (start, nbr, lab) of a [`super::cut::Graph`].

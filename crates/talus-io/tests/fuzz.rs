@@ -12,6 +12,7 @@ use std::panic::{self, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 use std::sync::Once;
 use talus_core::rng::Rng;
+use talus_core::Vec3;
 use talus_io::{build, csv, scene, state, stl, text};
 
 thread_local! {
@@ -528,7 +529,28 @@ fn gen_stl(rng: &mut Rng) -> String {
         ascii += "endloop\nendfacet\n";
     }
     ascii += "endsolid ico\n";
-    let mut bytes: Vec<u8> = match below(rng, 5) {
+    let mut bytes: Vec<u8> = match below(rng, 6) {
+        5 => {
+            // every corner jittered by up to ~1e-7..1e-2 of the size (float32 folds to dents),
+            // the same jitter for a corner wherever it appears: the hull path of convexity
+            let amp = 10f64.powi(-(1 + below(rng, 7) as i32));
+            let mut moved: Vec<(Vec3, Vec3)> = Vec::new();
+            let jittered: Vec<[Vec3; 3]> = raw
+                .iter()
+                .map(|t| {
+                    t.map(|v| {
+                        if let Some(m) = moved.iter().find(|m| m.0 == v) {
+                            return m.1;
+                        }
+                        let r = Vec3::new(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
+                        let w = v + amp * r;
+                        moved.push((v, w));
+                        w
+                    })
+                })
+                .collect();
+            stl::encode_stl_binary(&jittered)
+        }
         0 => (0..below(rng, 400)).map(|_| rng.next_u64() as u8).collect(),
         1 => {
             let b = stl::encode_stl_binary(&raw);
@@ -566,9 +588,12 @@ fn stl_case(hex: &str) -> Result<(), String> {
     let bytes: Vec<u8> = (0..hex.len() / 2)
         .map(|k| u8::from_str_radix(&hex[2 * k..2 * k + 2], 16).unwrap())
         .collect();
-    let Ok(raw) = stl::parse_stl(&bytes, Path::new("x.stl")) else {
+    let Ok((raw, precision)) = stl::parse_stl_with_precision(&bytes, Path::new("x.stl")) else {
         return Ok(());
     };
+    if !(precision.is_finite() && precision > 0.0) {
+        return Err(format!("precision {precision}"));
+    }
     if raw.iter().flatten().any(|v| !v.is_finite()) {
         return Err("non-finite vertex returned".into());
     }
@@ -586,6 +611,19 @@ fn stl_case(hex: &str) -> Result<(), String> {
             let mp = talus_core::mesh::mass::mass_properties(&mesh);
             if !(mp.volume.is_finite() && mp.centroid.is_finite()) {
                 return Err(format!("mass properties not finite: {mp:?}"));
+            }
+            // convexity, exact or to the file's precision through the hull
+            let largest = raw.iter().flatten().map(|v| v.abs().max_element()).fold(0.0, f64::max);
+            let shape = talus_core::shape::MeshShape::with_precision(&mesh, 4.0, precision * largest * scale);
+            if let Some(why) = &shape.not_convex {
+                if why.contains("NaN") || why.contains("inf") {
+                    return Err(format!("convexity message with a non-finite number: {why}"));
+                }
+            }
+            if let Some(p) = &shape.convex {
+                if !(p.bounding_radius.is_finite() && p.vertices.iter().all(|v| v.is_finite())) {
+                    return Err("convex polyhedron not finite".into());
+                }
             }
         }
     }

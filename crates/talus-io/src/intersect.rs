@@ -169,27 +169,8 @@ mod tests {
     use super::*;
 
     fn cube(offset: Vec3, s: f64, base: u32) -> (Vec<Vec3>, Vec<[u32; 3]>) {
-        let v = (0..8)
-            .map(|i| offset + Vec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64) * s)
-            .collect();
-        let t = [
-            [0, 2, 3],
-            [0, 3, 1],
-            [4, 5, 7],
-            [4, 7, 6],
-            [0, 1, 5],
-            [0, 5, 4],
-            [2, 6, 7],
-            [2, 7, 3],
-            [0, 4, 6],
-            [0, 6, 2],
-            [1, 3, 7],
-            [1, 7, 5],
-        ]
-        .iter()
-        .map(|t: &[u32; 3]| t.map(|k| k + base))
-        .collect();
-        (v, t)
+        let m = talus_core::mesh::primitives::cuboid(s, s, s).map(|v| offset + v);
+        (m.vertices, m.triangles.iter().map(|t| t.map(|k| k + base)).collect())
     }
 
     #[test]

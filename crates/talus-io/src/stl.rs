@@ -555,23 +555,8 @@ mod tests {
     use std::path::PathBuf;
 
     fn cube() -> Vec<[Vec3; 3]> {
-        let v = |i: usize| Vec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64) * 0.002 - 0.0005;
-        // corners: bit 0 = x, bit 1 = y, bit 2 = z; outward counter-clockwise.
-        let t: [[usize; 3]; 12] = [
-            [0, 2, 3],
-            [0, 3, 1],
-            [4, 5, 7],
-            [4, 7, 6],
-            [0, 1, 5],
-            [0, 5, 4],
-            [2, 6, 7],
-            [2, 7, 3],
-            [0, 4, 6],
-            [0, 6, 2],
-            [1, 3, 7],
-            [1, 7, 5],
-        ];
-        t.iter().map(|t| t.map(v)).collect()
+        let m = talus_core::mesh::primitives::cuboid(0.002, 0.002, 0.002).map(|v| v - Vec3::splat(0.0005));
+        (0..m.triangles.len()).map(|t| m.corners(t)).collect()
     }
 
     fn ascii(tris: &[[Vec3; 3]], eol: &str) -> String {

@@ -476,29 +476,7 @@ mod tests {
     }
 
     fn icosahedron(centre: Vec3, r: Real) -> TriMesh {
-        let phi = (1.0 + 5.0_f64.sqrt()) / 2.0;
-        let mut v = Vec::new();
-        for s1 in [-1.0, 1.0] {
-            for s2 in [-1.0, 1.0] {
-                v.push(Vec3::new(0.0, s1, s2 * phi));
-                v.push(Vec3::new(s1, s2 * phi, 0.0));
-                v.push(Vec3::new(s2 * phi, 0.0, s1));
-            }
-        }
-        let mut t = Vec::new();
-        let edge = |a: usize, b: usize| (v[a].distance(v[b]) - 2.0).abs() < 1e-9;
-        for a in 0..12 {
-            for b in a + 1..12 {
-                for c in b + 1..12 {
-                    if edge(a, b) && edge(b, c) && edge(a, c) {
-                        t.push([a as u32, b as u32, c as u32]);
-                    }
-                }
-            }
-        }
-        assert_eq!(t.len(), 20);
-        let scale = r / (1.0 + phi * phi).sqrt();
-        orient_convex(v.iter().map(|p| centre + *p * scale).collect(), t)
+        crate::mesh::primitives::icosphere(0, r).map(|p| centre + p)
     }
 
     /// The L-shaped prism `[0,2]×[0,1]×[0,dz] ∪ [0,1]×[1,2]×[0,dz]`, scaled by `s` and shifted by

@@ -137,23 +137,7 @@ pub(crate) mod tests {
 
     /// An axis-aligned box [0,a]×[0,b]×[0,c] as 12 outward triangles.
     pub(crate) fn box_mesh(a: f64, b: f64, c: f64) -> TriMesh {
-        let v = (0..8)
-            .map(|k| Vec3::new(a * (k & 1) as f64, b * ((k >> 1) & 1) as f64, c * ((k >> 2) & 1) as f64))
-            .collect();
-        let quads = [
-            [0, 2, 3, 1],
-            [4, 5, 7, 6],
-            [0, 1, 5, 4],
-            [2, 6, 7, 3],
-            [0, 4, 6, 2],
-            [1, 3, 7, 5],
-        ];
-        let mut triangles = Vec::new();
-        for q in quads {
-            triangles.push([q[0], q[1], q[2]]);
-            triangles.push([q[0], q[2], q[3]]);
-        }
-        TriMesh { vertices: v, triangles }
+        crate::mesh::primitives::cuboid(a, b, c)
     }
 
     /// Triangles of the convex hull of points whose faces are equilateral with edge `edge`,

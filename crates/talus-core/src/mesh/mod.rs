@@ -5,6 +5,7 @@
 pub mod hull;
 pub mod lambda;
 pub mod mass;
+pub mod primitives;
 pub mod repair;
 
 use crate::{Real, Vec3};

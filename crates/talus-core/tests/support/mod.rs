@@ -2,7 +2,6 @@
 //! report helpers. Each test file includes it with `mod support;` and uses what it needs.
 #![allow(dead_code)]
 
-use std::collections::HashMap;
 use talus_core::mesh::TriMesh;
 use talus_core::Vec3;
 
@@ -46,46 +45,4 @@ pub fn cube_mesh(a: f64) -> TriMesh {
 }
 
 /// Icosahedron subdivided `k` times (20·4^k faces), vertices on the sphere of radius `r`.
-/// Vertices (0, ±1, ±φ) and cyclic: the coordinate axes are 2-fold symmetry axes and the
-/// coordinate planes mirror planes, which subdivision keeps.
-pub fn icosphere(k: u32, r: f64) -> TriMesh {
-    let phi = 0.5 * (1.0 + 5f64.sqrt());
-    let mut v = Vec::new();
-    for s1 in [-1.0, 1.0] {
-        for s2 in [-1.0, 1.0] {
-            v.push(Vec3::new(0.0, s1, s2 * phi));
-            v.push(Vec3::new(s1, s2 * phi, 0.0));
-            v.push(Vec3::new(s2 * phi, 0.0, s1));
-        }
-    }
-    // faces: the triples of mutually adjacent vertices (edge length 2)
-    let mut tris = Vec::new();
-    let adj = |a: usize, b: usize| (v[a].distance(v[b]) - 2.0).abs() < 1e-9;
-    for a in 0..12 {
-        for b in a + 1..12 {
-            for c in b + 1..12 {
-                if adj(a, b) && adj(b, c) && adj(a, c) {
-                    tris.push([a as u32, b as u32, c as u32]);
-                }
-            }
-        }
-    }
-    assert_eq!(tris.len(), 20);
-    let mut v: Vec<Vec3> = v.into_iter().map(|p| p.normalize() * r).collect();
-    for _ in 0..k {
-        let mut mid: HashMap<(u32, u32), u32> = HashMap::new();
-        let mut next = Vec::with_capacity(tris.len() * 4);
-        for [a, b, c] in tris {
-            let mut m = |p: u32, q: u32| {
-                *mid.entry((p.min(q), p.max(q))).or_insert_with(|| {
-                    v.push((0.5 * (v[p as usize] + v[q as usize])).normalize() * r);
-                    (v.len() - 1) as u32
-                })
-            };
-            let (ab, bc, ca) = (m(a, b), m(b, c), m(c, a));
-            next.extend([[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]);
-        }
-        tris = next;
-    }
-    outward(v, tris)
-}
+pub use talus_core::mesh::primitives::icosphere;

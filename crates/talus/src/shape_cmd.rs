@@ -322,15 +322,13 @@ pub fn overlap(a: &OverlapA, b_path: &Path, scale: f64, translate: Vec3, rotate:
     // B is rotated about its centre of mass, then translated: y ↦ q y + t
     let c = mass_properties(&b_file.0).centroid;
     let t = c + translate - rotate * c;
-    // (volume, centroid, normal from A toward B, area), all in the common (A's file) frame
+    // (volume, centroid, vector area S from B toward A), all in the common (A's file) frame
     let scratch = &mut ClipScratch::default();
     let region = match a {
         OverlapA::Plane(n, d) => {
             let inv = rotate.inverse();
-            overlap_halfspace(&b, inv * *n, *d - n.dot(t), scratch).map(|o| {
-                let s = rotate * o.area_vector;
-                (o.volume, rotate * o.centroid + t, s.normalize(), s.length())
-            })
+            overlap_halfspace(&b, inv * *n, *d - n.dot(t), scratch)
+                .map(|o| (o.volume, rotate * o.centroid + t, rotate * o.area_vector))
         }
         OverlapA::Mesh(path) => {
             let a_file = match load_with_precision(path, scale) {
@@ -342,21 +340,28 @@ pub fn overlap(a: &OverlapA, b_path: &Path, scale: f64, translate: Vec3, rotate:
                 Err(c) => return c,
             };
             // S points from B into A (the force on A): the force on B is −S
-            overlap_convex(&a, &b, rotate, t, scratch)
-                .map(|o| (o.volume, o.centroid, -o.area_vector.normalize(), o.area_vector.length()))
+            overlap_convex(&a, &b, rotate, t, scratch).map(|o| (o.volume, o.centroid, -o.area_vector))
         }
     };
-    let regions: Vec<_> = region.into_iter().filter(|r| r.0 > 0.0 && r.3 > 0.0).collect();
-    for (v, c, n, a) in &regions {
-        let vals = [*v, *a, c.x, c.y, c.z, n.x, n.y, n.z];
+    // every region with volume, engulfed ones (no surface across, S = 0) included
+    let regions: Vec<_> = region.into_iter().filter(|r| r.0 > 0.0).collect();
+    for (v, c, s) in &regions {
+        let vals = [*v, c.x, c.y, c.z, s.x, s.y, s.z, s.length()];
         if let Err(code) = finite_outputs(b_path, "--scale or --translate", &vals) {
             return code;
         }
     }
+    // the normal is S/|S|, undefined for an engulfed region (volumetric-model.md)
+    let normal = |v: f64, s: Vec3| {
+        (s.length() > talus_core::contact::volumetric::ENGULFED * v.powf(2.0 / 3.0)).then(|| s / s.length())
+    };
     if json {
         let list: Vec<_> = regions
             .iter()
-            .map(|(v, c, n, a)| serde_json::json!({"volume": v, "centroid": c.to_array(), "normal": n.to_array(), "area": a}))
+            .map(|(v, c, s)| {
+                serde_json::json!({"volume": v, "centroid": c.to_array(), "vector_area": s.to_array(),
+                    "normal": normal(*v, *s).map(|n| n.to_array()), "area": s.length()})
+            })
             .collect();
         outln!(
             "{}",
@@ -365,8 +370,12 @@ pub fn overlap(a: &OverlapA, b_path: &Path, scale: f64, translate: Vec3, rotate:
     } else if regions.is_empty() {
         outln!("no overlap");
     } else {
-        for (v, c, n, a) in &regions {
-            outln!("volume={v:?} centroid={} normal={} area={a:?}", fmt3(*c), fmt3(*n));
+        for (v, c, s) in &regions {
+            let n = match normal(*v, *s) {
+                Some(n) => fmt3(n),
+                None => "none (engulfed: one body inside the other)".into(),
+            };
+            outln!("volume={v:?} centroid={} normal={n} area={:?}", fmt3(*c), s.length());
         }
     }
     0

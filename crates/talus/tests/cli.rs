@@ -854,9 +854,30 @@ fn overlap_reports_the_exact_region_with_the_normal_from_a_toward_b() {
         close(&r["volume"], 2e-7, 2e-7) && close(&r["normal"][1], 1.0, 1.0) && close(&r["centroid"][1], -0.001, 0.01),
         "{v}"
     );
+    // the vector area is listed too
+    assert!(close(&r["vector_area"][1], 1e-4, 1e-4), "{v}");
     // apart: no regions
     let v = json(&["overlap", c, c, "--translate", "0.02,0,0", "--json"]);
     assert_eq!(v["regions"].as_array().unwrap().len(), 0);
+    // engulfed: a box wholly inside the plane's solid, or two coincident boxes, is one region
+    // with the whole volume, no area and no normal (it used to be dropped: "no overlap")
+    for args in [
+        vec!["overlap", "plane:0,1,0,0.5", c, "--json"],
+        vec!["overlap", c, c, "--json"],
+    ] {
+        let v = json(&args);
+        let r = &v["regions"][0];
+        assert!(
+            close(&r["volume"], 1e-6, 1e-6) && r["area"].as_f64().unwrap() < 1e-15,
+            "{args:?}: {v}"
+        );
+        assert!(r["normal"].is_null(), "{args:?}: {v}");
+    }
+    let o = run(&["overlap", c, c]);
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("normal=none (engulfed"),
+        "{o:?}"
+    );
     // a bad plane and a non-convex B: exit 2
     for args in [
         vec!["overlap", "plane:0,0,0,1", c],

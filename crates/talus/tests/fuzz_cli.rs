@@ -221,7 +221,12 @@ fn fuzz(n: usize, seed: u64) {
             assert!(err.contains("error"), "exit 2 without a message: talus {args:?}");
         }
         let lower = out.to_lowercase().replace("flank_angle_deg=nan", "");
-        let json_nulls = out.contains("null") && !out.contains("\"flank_angle_deg\": null");
+        // nulls that mean "undefined" by the interface: a flank angle without flanks, the normal
+        // of an engulfed overlap; any other null is serde's NaN
+        let json_nulls = out
+            .replace("\"flank_angle_deg\": null", "")
+            .replace("\"normal\": null", "")
+            .contains("null");
         assert!(
             !lower.contains("nan") && !lower.contains("inf") && !json_nulls,
             "non-finite output: talus {args:?}\n{out}"

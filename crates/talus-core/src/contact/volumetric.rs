@@ -14,6 +14,11 @@ use crate::{Real, Vec3};
 
 pub use crate::geometry::VolumeContact;
 
+/// A contact whose area A_c is below this times V°^(2/3) is engulfed: its normal S/|S| is not
+/// defined (one body inside the other has S = 0 exactly; 1e-12 is far below any overlap a stable
+/// run produces, where A_c is of the order of V°^(2/3) or larger).
+pub const ENGULFED: Real = 1e-12;
+
 /// The bodies' kinematics at a contact: centres of mass, velocities, spins, masses.
 #[derive(Clone, Copy, Debug)]
 pub struct BodyState {
@@ -44,8 +49,14 @@ pub fn force(
     update: bool,
 ) -> (PairForce, Real) {
     let area = g.area_vector.length();
-    if !(area > 0.0 && g.volume > 0.0) {
+    if g.volume.is_nan() || g.volume <= 0.0 {
         return (PairForce::default(), 0.0);
+    }
+    if area.is_nan() || area <= ENGULFED * g.volume.powf(2.0 / 3.0) {
+        // one body (nearly) inside the other, or inside a wall's solid: no surface to push
+        // across and no normal. No force, and an overlap as deep as the region is large, so
+        // that the run's overlap check reports it as the instability it is.
+        return (PairForce::default(), g.volume.cbrt());
     }
     let n = g.area_vector / area;
     let (ri, rj) = (g.centre - i.x, g.centre - j.x);
@@ -115,4 +126,52 @@ pub fn force(
         },
         delta,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::material::{Interaction, Material};
+
+    #[test]
+    fn an_engulfed_contact_pushes_nothing_and_reports_its_depth() {
+        let m = Material {
+            name: "m".into(),
+            density: 2500.0,
+            youngs_modulus: 1e7,
+            poisson_ratio: 0.3,
+        };
+        let ab = Interaction {
+            restitution: 0.5,
+            friction: 0.3,
+            rolling_friction: 0.0,
+        };
+        let p = PairParams::new(&m, &m, &ab);
+        let body = |x: Vec3| BodyState {
+            x,
+            v: Vec3::new(0.0, 0.0, -1.0),
+            w: Vec3::ZERO,
+            m: 1e-3,
+        };
+        let (i, j) = (body(Vec3::ZERO), body(Vec3::new(0.0, 0.0, 0.01)));
+        let opt = ContactOptions::default();
+        let eval = |s: Vec3| {
+            let g = VolumeContact {
+                volume: 1e-9,
+                centre: Vec3::new(0.0, 0.0, 0.005),
+                area_vector: s,
+            };
+            force(&p, &opt, &g, &i, &j, 1.0, false, &mut History::default(), 1e-6, true)
+        };
+        // S = 0 (one body inside the other) and S of rounding size: no force, δ° = V°^(1/3)
+        for s in [Vec3::ZERO, Vec3::new(1e-25, 0.0, 0.0)] {
+            let (f, delta) = eval(s);
+            assert_eq!(f, PairForce::default());
+            assert!((delta - 1e-3).abs() < 1e-15, "{delta}");
+        }
+        // a small but real cap: the law acts, along the cap's normal
+        let (f, delta) = eval(Vec3::new(0.0, 0.0, -1e-12));
+        assert!(f.force.z < 0.0 && f.force.x == 0.0, "{f:?}");
+        assert!((delta - 1e3).abs() < 1e-9, "{delta}");
+    }
 }

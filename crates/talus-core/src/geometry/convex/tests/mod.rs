@@ -14,6 +14,7 @@ mod bench;
 mod consistency;
 mod construction;
 mod cut;
+mod engulfed;
 mod exact;
 
 fn rel(a: f64, b: f64) -> f64 {

@@ -52,7 +52,8 @@ pub fn force(
     if g.volume.is_nan() || g.volume <= 0.0 {
         return (PairForce::default(), 0.0);
     }
-    if area.is_nan() || area <= ENGULFED * g.volume.powf(2.0 / 3.0) {
+    // A_c ≤ ENGULFED V°^(2/3), cubed: no pow on every contact
+    if area.is_nan() || area * area * area <= ENGULFED * ENGULFED * ENGULFED * g.volume * g.volume {
         // one body (nearly) inside the other, or inside a wall's solid: no surface to push
         // across and no normal. No force, and an overlap as deep as the region is large, so
         // that the run's overlap check reports it as the instability it is.

@@ -59,16 +59,18 @@ impl ClipScratch {
             // Σ over a face's edges of n·(v × w) is twice its area.
             s += n * (weight * e);
         });
+        let s = 0.5 * s;
         let volume = vol6 / 6.0;
-        let mut s = 0.5 * s;
-        // deeper than wide (V° > |S|^(3/2)): perhaps one body nearly inside the other
-        let a2 = s.length_squared();
-        if volume * volume * volume * volume > a2 * a2 * a2 {
-            s = self.smaller_side(s, r);
-        }
         if !volume.is_finite() || volume <= 0.0 {
             return None;
         }
+        // deeper than wide (V° > |S|^(3/2)): perhaps one body nearly inside the other
+        let a2 = s.length_squared();
+        let s = if volume * volume * volume * volume > a2 * a2 * a2 {
+            self.smaller_side(s, r)
+        } else {
+            s
+        };
         let centroid = r + moment / (4.0 * vol6);
         if !centroid.is_finite() || !s.is_finite() {
             return None;
@@ -82,6 +84,8 @@ impl ClipScratch {
 
     /// S from the smaller side of the surface when one side holds over [`SIDE_RATIO`] times the
     /// other's area; else `s`, the B-side sum.
+    #[cold]
+    #[inline(never)]
     fn smaller_side(&self, s: Vec3, r: Vec3) -> Vec3 {
         let (mut area_b, mut area_a) = (0.0, 0.0);
         self.for_each_edge(|l, v, w| {

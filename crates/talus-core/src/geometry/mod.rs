@@ -6,6 +6,7 @@ pub mod mesh_mesh;
 pub mod mesh_plane;
 pub mod sphere_plane;
 pub mod sphere_sphere;
+pub mod sphere_trimesh;
 
 use crate::simd::SimdReal;
 use crate::{Real, Vec3};

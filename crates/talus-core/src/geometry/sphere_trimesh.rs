@@ -1,0 +1,371 @@
+//! A sphere against a triangle mesh: the geometry of LIGGGHTS's mesh walls
+//! (docs/sphere-physics.md §7.4), for wall meshes and for spheres touching mesh particles.
+//!
+//! Each triangle gives at most one contact, at the point of the triangle nearest the sphere's
+//! centre: on its face, on one of its edges, or at a corner. A feature shared by several
+//! triangles counts once: an edge between two coplanar triangles is inactive on both (the
+//! faces on either side cover it), an edge between non-coplanar triangles is active on the one
+//! with the larger index only, a boundary edge is active; a corner is active on the
+//! largest-index triangle that holds it, and only where some edge there is active. A triangle
+//! whose nearest point is on an inactive feature gives no contact. A sphere over the edge between two coplanar triangles may
+//! see both faces within the classification tolerance; [`SurfaceMesh::contacts`] keeps the first.
+//!
+//! Differences from LIGGGHTS: the nearest point outside a face is the nearest of its three
+//! edges, so an obtuse corner is resolved for every corner (LIGGGHTS effectively flags only node
+//! 2 as obtuse); a node splitting a straight edge is a corner (LIGGGHTS reaches it as an edge
+//! contact clamped to the node).
+
+use crate::mesh::TriMesh;
+use crate::{Real, Vec3};
+
+/// Default coplanarity of two triangles: |n_a · n_b| above this (LIGGGHTS's `curvature`
+/// default, an angle of about 0.26°).
+pub const CURVATURE: Real = 1.0 - 1e-5;
+
+/// Default classification tolerance [m] (LIGGGHTS's `precision`): a barycentric coordinate counts
+/// as positive above −precision / (2 r_bound), r_bound the triangle's bounding radius.
+pub const PRECISION: Real = 1e-8;
+
+/// The part of a triangle a contact lies on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Feature {
+    /// The interior of the face.
+    Face,
+    /// Edge k, from corner k to corner k + 1.
+    Edge(u8),
+    /// Corner k.
+    Corner(u8),
+}
+
+/// One contact of a sphere with a triangle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TriContact {
+    /// The triangle's index.
+    pub tri: u32,
+    /// Where on it.
+    pub feature: Feature,
+    /// From the nearest surface point to the sphere's centre (§7.1's −d); its length is the
+    /// centre's distance.
+    pub dvec: Vec3,
+    /// Overlap r − |dvec| ≥ 0.
+    pub delta: Real,
+}
+
+/// A triangle mesh prepared once for sphere contacts: unit normals, coplanar neighbours, which
+/// edges and corners are active.
+#[derive(Clone, Debug)]
+pub struct SurfaceMesh {
+    /// Corner positions.
+    pub nodes: Vec<Vec3>,
+    /// Triangles (corner indices).
+    pub tris: Vec<[u32; 3]>,
+    /// Unit normal of each triangle (right-handed in its corner order).
+    pub normal: Vec<Vec3>,
+    /// The triangle across edge k (`u32::MAX` on a boundary edge).
+    pub neighbour: Vec<[u32; 3]>,
+    /// Whether edge k's neighbour is coplanar.
+    pub coplanar: Vec<[bool; 3]>,
+    /// Whether edge k, and corner k, count on this triangle.
+    edge_active: Vec<[bool; 3]>,
+    corner_active: Vec<[bool; 3]>,
+    /// Barycentric tolerance of each triangle.
+    tol: Vec<Real>,
+}
+
+impl SurfaceMesh {
+    /// Prepares `mesh` (open or closed; degenerate triangles are the caller's to remove) with
+    /// coplanarity `curvature` (cosine) and classification `precision` [m].
+    pub fn new(mesh: &TriMesh, curvature: Real, precision: Real) -> Self {
+        let nt = mesh.triangles.len();
+        let normal: Vec<Vec3> = (0..nt)
+            .map(|t| {
+                let [a, b, c] = mesh.corners(t);
+                (b - a).cross(c - a).normalize_or_zero()
+            })
+            .collect();
+        // undirected edges (min, max, triangle, k), sorted: triangles sharing an edge are adjacent
+        let mut edges: Vec<(u32, u32, u32, u8)> = Vec::with_capacity(3 * nt);
+        for (t, tri) in mesh.triangles.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                edges.push((a.min(b), a.max(b), t as u32, k as u8));
+            }
+        }
+        edges.sort_unstable();
+        let mut neighbour = vec![[u32::MAX; 3]; nt];
+        let mut edge_active = vec![[true; 3]; nt];
+        let mut coplanar = vec![[false; 3]; nt];
+        let mut i = 0;
+        while i < edges.len() {
+            let mut j = i + 1;
+            while j < edges.len() && (edges[j].0, edges[j].1) == (edges[i].0, edges[i].1) {
+                j += 1;
+            }
+            // every triangle on this edge: the edge is active on the largest index only, and on
+            // none when some pair is coplanar (a flat continuation covers it)
+            let group = &edges[i..j];
+            let last = group.iter().map(|e| e.2).max().unwrap_or(0);
+            let flat =
+                group.len() == 2 && normal[group[0].2 as usize].dot(normal[group[1].2 as usize]).abs() > curvature;
+            for &(_, _, t, k) in group {
+                let (t, k) = (t as usize, k as usize);
+                edge_active[t][k] = !flat && (group.len() == 1 || t as u32 == last);
+                coplanar[t][k] = flat;
+                if group.len() == 2 {
+                    neighbour[t][k] = group.iter().find(|e| e.2 as usize != t).map_or(u32::MAX, |e| e.2);
+                }
+            }
+            i = j;
+        }
+        let corner_active = corners_active(mesh, &edges, &edge_active);
+        let tol = (0..nt)
+            .map(|t| {
+                let c = mesh.corners(t);
+                let centre = (c[0] + c[1] + c[2]) / 3.0;
+                let r = c.iter().map(|p| p.distance(centre)).fold(0.0, Real::max);
+                precision / (2.0 * r.max(Real::MIN_POSITIVE))
+            })
+            .collect();
+        SurfaceMesh {
+            nodes: mesh.vertices.clone(),
+            tris: mesh.triangles.clone(),
+            normal,
+            neighbour,
+            coplanar,
+            edge_active,
+            corner_active,
+            tol,
+        }
+    }
+
+    /// The nearest point of triangle `t` to `x` and the feature it lies on; `None` when that
+    /// feature is not active on `t`.
+    pub fn nearest(&self, t: usize, x: Vec3) -> Option<(Feature, Vec3)> {
+        let [a, b, c] = self.tris[t].map(|i| self.nodes[i as usize]);
+        let n = self.normal[t];
+        // barycentric coordinates of the projection of x
+        let (e0, e1, q) = (b - a, c - a, x - a);
+        let (d00, d01, d11) = (e0.dot(e0), e0.dot(e1), e1.dot(e1));
+        let (d20, d21) = (q.dot(e0), q.dot(e1));
+        let den = d00 * d11 - d01 * d01;
+        let l1 = (d11 * d20 - d01 * d21) / den;
+        let l2 = (d00 * d21 - d01 * d20) / den;
+        let l0 = 1.0 - l1 - l2;
+        let tol = self.tol[t];
+        let (feature, p) = if l0 > -tol && l1 > -tol && l2 > -tol {
+            (Feature::Face, x - n * q.dot(n))
+        } else {
+            // outside: the nearest point of the three edges
+            let corners = [a, b, c];
+            let mut best = (Real::INFINITY, Feature::Face, x);
+            for k in 0..3 {
+                let (p0, p1) = (corners[k], corners[(k + 1) % 3]);
+                let e = p1 - p0;
+                let s = ((x - p0).dot(e) / e.dot(e)).clamp(0.0, 1.0);
+                let p = p0 + e * s;
+                let d = p.distance_squared(x);
+                if d < best.0 {
+                    let f = if s <= 1e-10 {
+                        Feature::Corner(k as u8)
+                    } else if s >= 1.0 - 1e-10 {
+                        Feature::Corner(((k + 1) % 3) as u8)
+                    } else {
+                        Feature::Edge(k as u8)
+                    };
+                    best = (d, f, p);
+                }
+            }
+            (best.1, best.2)
+        };
+        let active = match feature {
+            Feature::Face => true,
+            Feature::Edge(k) => self.edge_active[t][k as usize],
+            Feature::Corner(k) => self.corner_active[t][k as usize],
+        };
+        active.then_some((feature, p))
+    }
+
+    /// The contacts of the sphere (centre `x`, `radius`) with the triangles `candidates`, in
+    /// their order, appended to `out`: touching counts (as for planes); of two face contacts on
+    /// coplanar neighbours (a centre over their shared edge), the first is kept.
+    pub fn contacts(&self, candidates: &[u32], x: Vec3, radius: Real, out: &mut Vec<TriContact>) {
+        let start = out.len();
+        for &t in candidates {
+            let Some((feature, p)) = self.nearest(t as usize, x) else {
+                continue;
+            };
+            let dvec = x - p;
+            let dist = dvec.length();
+            if dist > radius {
+                continue;
+            }
+            if feature == Feature::Face {
+                let covered = out[start..].iter().any(|c| {
+                    c.feature == Feature::Face
+                        && (0..3).any(|k| self.neighbour[t as usize][k] == c.tri && self.coplanar[t as usize][k])
+                });
+                if covered {
+                    continue;
+                }
+            }
+            out.push(TriContact {
+                tri: t,
+                feature,
+                dvec,
+                delta: radius - dist,
+            });
+        }
+    }
+}
+
+/// Corner k of triangle t is active on the largest-index triangle holding that node, when some
+/// edge at the node is active (on any triangle). A node inside a flat region is no corner (the
+/// faces around it cover it); a node splitting a straight edge is one, so that a sphere whose
+/// nearest point is that node gets one contact, not one per edge segment ending there.
+fn corners_active(mesh: &TriMesh, edges: &[(u32, u32, u32, u8)], edge_active: &[[bool; 3]]) -> Vec<[bool; 3]> {
+    let nv = mesh.vertices.len();
+    let mut owner = vec![None::<u32>; nv];
+    let mut has_active = vec![false; nv];
+    for &(a, b, t, k) in edges {
+        if edge_active[t as usize][k as usize] {
+            has_active[a as usize] = true;
+            has_active[b as usize] = true;
+        }
+    }
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        for &v in tri {
+            let o = &mut owner[v as usize];
+            *o = Some(o.map_or(t as u32, |p| p.max(t as u32)));
+        }
+    }
+    mesh.triangles
+        .iter()
+        .enumerate()
+        .map(|(t, tri)| tri.map(|v| has_active[v as usize] && owner[v as usize] == Some(t as u32)))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::sphere_plane;
+    use crate::mesh::primitives::cuboid;
+
+    /// A flat square [−1, 1]² at z = 0, split along a diagonal, normal +z.
+    fn square() -> TriMesh {
+        TriMesh {
+            vertices: vec![
+                Vec3::new(-1.0, -1.0, 0.0),
+                Vec3::new(1.0, -1.0, 0.0),
+                Vec3::new(1.0, 1.0, 0.0),
+                Vec3::new(-1.0, 1.0, 0.0),
+            ],
+            triangles: vec![[0, 1, 2], [0, 2, 3]],
+        }
+    }
+
+    fn contacts(m: &SurfaceMesh, x: Vec3, r: Real) -> Vec<TriContact> {
+        let all: Vec<u32> = (0..m.tris.len() as u32).collect();
+        let mut out = Vec::new();
+        m.contacts(&all, x, r, &mut out);
+        out
+    }
+
+    #[test]
+    fn a_flat_patch_is_the_plane_and_its_diagonal_counts_once() {
+        let m = SurfaceMesh::new(&square(), CURVATURE, PRECISION);
+        let r = 0.1;
+        for x in [
+            Vec3::new(0.3, -0.2, 0.07),
+            Vec3::new(-0.5, 0.4, 0.099),
+            Vec3::new(0.25, 0.25, 0.05),
+        ] {
+            let c = contacts(&m, x, r);
+            assert_eq!(c.len(), 1, "{x}: {c:?}");
+            assert_eq!(c[0].feature, Feature::Face);
+            let (k, _) =
+                sphere_plane::kinematics(x, r, 1.0, Vec3::ZERO, Vec3::ZERO, Vec3::ZERO, Vec3::Z, Vec3::ZERO).unwrap();
+            assert_eq!(c[0].delta, k.delta, "{x}");
+            assert_eq!(c[0].dvec / c[0].dvec.length(), k.n);
+        }
+        // beyond the patch's boundary edge, and beyond its corner: one contact each
+        let c = contacts(&m, Vec3::new(1.05, 0.2, 0.05), r);
+        assert_eq!(c.len(), 1, "{c:?}");
+        assert!(matches!(c[0].feature, Feature::Edge(_)));
+        assert!((c[0].dvec - Vec3::new(0.05, 0.0, 0.05)).length() < 1e-15);
+        let c = contacts(&m, Vec3::new(1.05, 1.05, 0.05), r);
+        assert_eq!(c.len(), 1, "{c:?}");
+        assert!(matches!(c[0].feature, Feature::Corner(_)));
+        // out of reach
+        assert!(contacts(&m, Vec3::new(0.0, 0.0, 0.11), r).is_empty());
+    }
+
+    #[test]
+    fn box_edges_and_corners_count_once_and_inside_corners_once_per_face() {
+        let outside = SurfaceMesh::new(&cuboid(1.0, 1.0, 1.0), CURVATURE, PRECISION);
+        let r = 0.1;
+        // beyond an edge of the box: one edge contact (not one per face)
+        let c = contacts(&outside, Vec3::new(1.05, 0.5, 1.05), r);
+        assert_eq!(c.len(), 1, "{c:?}");
+        assert!(matches!(c[0].feature, Feature::Edge(_)));
+        assert!((c[0].delta - (r - 0.05 * 2f64.sqrt())).abs() < 1e-15);
+        // beyond a corner: one corner contact
+        let c = contacts(&outside, Vec3::new(1.04, 1.04, -0.04), r);
+        assert_eq!(c.len(), 1, "{c:?}");
+        assert!(matches!(c[0].feature, Feature::Corner(_)));
+        assert!((c[0].dvec - Vec3::new(0.04, 0.04, -0.04)).length() < 1e-15);
+        // over the middle of a face split by its diagonal: one face contact
+        let c = contacts(&outside, Vec3::new(0.5, 0.5, 1.05), r);
+        assert_eq!(c.len(), 1, "{c:?}");
+        // inside the box (its faces seen from within, as a container): a sphere in a corner
+        // touches the three walls, one face contact each
+        let mut inner = cuboid(1.0, 1.0, 1.0);
+        for t in &mut inner.triangles {
+            t.swap(1, 2);
+        }
+        let inside = SurfaceMesh::new(&inner, CURVATURE, PRECISION);
+        let c = contacts(&inside, Vec3::new(0.08, 0.07, 0.09), r);
+        assert_eq!(c.len(), 3, "{c:?}");
+        assert!(c.iter().all(|c| c.feature == Feature::Face));
+        let mut d: Vec<Real> = c.iter().map(|c| c.delta).collect();
+        d.sort_by(Real::total_cmp);
+        assert!(
+            (d[0] - 0.01).abs() < 1e-15 && (d[1] - 0.02).abs() < 1e-15 && (d[2] - 0.03).abs() < 1e-15,
+            "{d:?}"
+        );
+    }
+
+    #[test]
+    fn a_node_splitting_a_straight_edge_gives_one_contact() {
+        // a flat strip [0, 2] × [0, 1]; its boundary edge y = 0 is split at (1, 0)
+        let m = TriMesh {
+            vertices: vec![
+                Vec3::new(0.0, 0.0, 0.0),
+                Vec3::new(1.0, 0.0, 0.0),
+                Vec3::new(2.0, 0.0, 0.0),
+                Vec3::new(2.0, 1.0, 0.0),
+                Vec3::new(1.0, 1.0, 0.0),
+                Vec3::new(0.0, 1.0, 0.0),
+            ],
+            triangles: vec![[0, 1, 4], [0, 4, 5], [1, 2, 3], [1, 3, 4]],
+        };
+        let s = SurfaceMesh::new(&m, CURVATURE, PRECISION);
+        // beside the split node, beyond the boundary: one contact at the node, whichever segment
+        // ends there; a little to either side, one edge contact
+        for (x, corner) in [(1.0, true), (0.9, false), (1.1, false)] {
+            let c = contacts(&s, Vec3::new(x, -0.05, 0.02), 0.1);
+            assert_eq!(c.len(), 1, "{x}: {c:?}");
+            assert_eq!(matches!(c[0].feature, Feature::Corner(_)), corner, "{x}: {c:?}");
+            assert!((c[0].dvec - Vec3::new(0.0, -0.05, 0.02)).length() < 1e-15);
+        }
+        // over the inner diagonal and the inner edge x = 1 (coplanar, inactive): one face contact
+        for x in [
+            Vec3::new(0.5, 0.5, 0.05),
+            Vec3::new(1.0, 0.5, 0.05),
+            Vec3::new(1.0, 1.0 - 1e-12, 0.05),
+        ] {
+            let c = contacts(&s, x, 0.1);
+            assert_eq!(c.len(), 1, "{x}: {c:?}");
+        }
+    }
+}

@@ -295,3 +295,29 @@ fn overlapping_mesh_particles_are_refused() {
     // more than two circumradii apart: clear
     assert!(scene(0.0101).is_ok());
 }
+
+/// A mesh body that jumps wholly into a wall's solid within one step (or sinks into it) is an
+/// engulfed contact: it has no area to push across. It used to give no force and no overlap, so
+/// the body passed through the wall and the run ended "completed"; now the run stops.
+#[test]
+fn a_mesh_body_swallowed_by_a_wall_stops_the_run() {
+    let mut b = SceneBuilder::new(Settings::new(1e-5));
+    let m = b.material("glass", 2500.0, E, 0.3);
+    b.default_interaction(Interaction {
+        restitution: 0.5,
+        friction: 0.3,
+        rolling_friction: 0.0,
+    });
+    let ico = b.mesh_shape("ico", Arc::new(MeshShape::new(&icosphere(0, 0.005), 4.0)));
+    b.plane_wall("floor", Vec3::ZERO, Vec3::Y, m);
+    // 5 mm above the floor at 3000 m/s: 3 cm per step, from clear to wholly behind the plane
+    let start = Vec3::new(0.0, 0.0151, 0.0);
+    b.particles(
+        "p",
+        vec![ParticleSpec::new(1, ico, m, start).with_velocity(Vec3::new(0.0, -3000.0, 0.0))],
+    );
+    let mut sim = b.build().unwrap().sim;
+    sim.advance(3);
+    let u = sim.instability().expect("an engulfed wall contact is flagged");
+    assert!(u.reason.contains("wall") && u.ids == vec![1], "{u:?}");
+}

@@ -129,6 +129,20 @@ fn rotated_cubes_in_float32_and_seven_digits_are_convex() {
     }
     // most of these fold inward somewhere: the hull path is exercised, not only the exact one
     assert!(hulls >= 10, "only {hulls} of 40 cubes needed the hull");
+    // far from the file's origin (coordinates ~1000 sizes out) 7 digits resolve 5e-4 of the
+    // part: it folds inward by 2e-4 to 4e-4 of its size, convex to the file's precision
+    for k in 0..5 {
+        let axis = Vec3::new(0.2, 1.0, 0.4 * k as f64).normalize();
+        let tris = cube(
+            Quat::from_axis_angle(axis, 0.5 + 0.3 * k as f64),
+            Vec3::new(1000.0, 370.0, -600.0),
+        );
+        let p = d.join(format!("far{k}.stl"));
+        write_ascii7(&p, &tris);
+        let s = shape(&p, 0.001);
+        assert!(s.convex.is_some(), "far cube {k}: {:?}", s.not_convex);
+        assert!(s.hull_gap.is_some(), "far cube {k} should need the hull");
+    }
     std::fs::remove_dir_all(&d).ok();
 }
 

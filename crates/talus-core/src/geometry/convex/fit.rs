@@ -21,8 +21,9 @@ pub const PRECISION_FACTOR: Real = 4.0;
 
 /// The largest depth accepted whatever the file's precision, relative to the bounding radius:
 /// coordinates written with a few digits (a hand-made file, an exporter set to 3 decimals)
-/// would otherwise make any mesh "convex to its precision".
-pub const MAX_FIT_DEPTH: Real = 1e-4;
+/// would otherwise make any mesh "convex to its precision". A tenth of a per cent of the size
+/// still admits a part written with 7 digits a hundred sizes away from the file's origin.
+pub const MAX_FIT_DEPTH: Real = 1e-3;
 
 /// How a mesh departs from its convex hull.
 #[derive(Clone, Debug, PartialEq)]

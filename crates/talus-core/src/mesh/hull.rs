@@ -19,6 +19,9 @@ pub enum HullError {
     Flat,
     /// A coordinate is NaN or infinite.
     NotFinite,
+    /// The faces a point sees did not form one disk: impossible with exact predicates, reported
+    /// rather than trusted.
+    Inconsistent,
 }
 
 /// The hull's triangles (indices into the input points, counter-clockwise seen from outside).
@@ -36,7 +39,7 @@ pub fn convex_hull(points: &[Vec3]) -> Result<Vec<[u32; 3]>, HullError> {
         new_faces: Vec::new(),
     };
     h.start(tet);
-    h.grow();
+    h.grow()?;
     Ok(h.faces.iter().filter(|f| f.alive).map(|f| f.v).collect())
 }
 
@@ -155,7 +158,7 @@ impl Hull<'_> {
         }
     }
 
-    fn grow(&mut self) {
+    fn grow(&mut self) -> Result<(), HullError> {
         let mut f = 0;
         while f < self.faces.len() {
             if !self.faces[f].alive || self.faces[f].outside.is_empty() {
@@ -163,8 +166,9 @@ impl Hull<'_> {
                 continue;
             }
             let apex = self.farthest(f);
-            self.add(f as u32, apex);
+            self.add(f as u32, apex)?;
         }
+        Ok(())
     }
 
     /// The point of face f's outside set farthest in front of it.
@@ -181,7 +185,7 @@ impl Hull<'_> {
     }
 
     /// Adds `apex` (in front of face `f`): the faces it sees go, a fan to their horizon comes.
-    fn add(&mut self, f: u32, apex: u32) {
+    fn add(&mut self, f: u32, apex: u32) -> Result<(), HullError> {
         let x = self.points[apex as usize];
         // the visible faces, by a search from f over faces the apex is strictly in front of
         self.visible.clear();
@@ -244,7 +248,7 @@ impl Hull<'_> {
             let j = self
                 .new_faces
                 .binary_search_by_key(&q, |&h| self.faces[h as usize].v[0])
-                .expect("the horizon is one closed loop");
+                .map_err(|_| HullError::Inconsistent)?;
             let h = self.new_faces[j];
             self.faces[g as usize].adj[1] = h;
             self.faces[h as usize].adj[2] = g;
@@ -254,6 +258,7 @@ impl Hull<'_> {
         self.assign(&orphans, &fan);
         self.orphans = orphans;
         self.new_faces = fan;
+        Ok(())
     }
 }
 
@@ -344,6 +349,48 @@ mod tests {
         }
         let t = convex_hull(&s).unwrap();
         check_hull(&s, &t);
+    }
+
+    #[test]
+    fn degenerate_point_sets_give_valid_hulls() {
+        let mut rng = crate::rng::Rng::new(7);
+        let f32ed = |v: Vec3| Vec3::new(v.x as f32 as Real, v.y as f32 as Real, v.z as f32 as Real);
+        // an integer lattice: every face plane holds many points, every edge line several
+        let mut lattice = Vec::new();
+        for i in 0..5 {
+            for j in 0..5 {
+                for k in 0..5 {
+                    lattice.push(Vec3::new(i as Real, j as Real, k as Real));
+                }
+            }
+        }
+        let t = convex_hull(&lattice).unwrap();
+        check_hull(&lattice, &t);
+        let m = TriMesh {
+            vertices: lattice.clone(),
+            triangles: t,
+        };
+        assert!((mass_properties(&m).volume - 64.0).abs() < 1e-12);
+        for case in 0..40 {
+            let n = 20 + (rng.next_u64() % 300) as usize;
+            let mut pts: Vec<Vec3> = (0..n)
+                .map(|_| {
+                    let v = Vec3::new(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
+                    match case % 4 {
+                        0 => f32ed(v.normalize()),                           // sphere in float32
+                        1 => f32ed(v / v.abs().max_element() * 1e3),         // cube surface, far scale
+                        2 => (v * 8.0).round() / 8.0,                        // a coarse grid
+                        _ => Vec3::new(v.x, v.y, (v.z * 3.0).round() / 3.0), // four planes
+                    }
+                })
+                .collect();
+            // duplicates
+            for k in 0..n / 10 {
+                pts.push(pts[k * 3 % n]);
+            }
+            let t = convex_hull(&pts).unwrap();
+            check_hull(&pts, &t);
+        }
     }
 
     #[test]

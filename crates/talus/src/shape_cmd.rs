@@ -1,4 +1,5 @@
-//! `talus mass` and `talus lambda`: what Talus computes from an STL shape on its own.
+//! `talus mass`, `talus lambda` and `talus overlap`: what Talus computes from an STL shape on its
+//! own.
 
 use std::path::Path;
 use talus_core::geometry::convex::{overlap_convex, overlap_halfspace, ClipScratch, ConvexPolyhedron};
@@ -51,11 +52,12 @@ pub fn mass(path: &Path, density: f64, scale: f64, json: bool) -> u8 {
         errln!("error: --density {density}: must be positive\n  fix: give the density in kg/m3");
         return 2;
     }
-    let mesh = match load(path, scale) {
+    let (mesh, precision) = match load_with_precision(path, scale) {
         Ok(m) => m,
         Err(c) => return c,
     };
     let mp = mass_properties(&mesh);
+    let convexity = Convexity::of(&mesh, precision);
     if let Err(c) = finite_outputs(
         path,
         "--density and --scale",
@@ -87,6 +89,7 @@ pub fn mass(path: &Path, density: f64, scale: f64, json: bool) -> u8 {
             "principal_moments": moments.to_array(),
             "principal_axes": axes.map(|a| a.to_array()),
             "triangles": mesh.triangles.len(),
+            "convex": convexity.json(),
         });
         outln!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
     } else {
@@ -101,8 +104,48 @@ pub fn mass(path: &Path, density: f64, scale: f64, json: bool) -> u8 {
             fmt3(axes[1]),
             fmt3(axes[2])
         );
+        outln!("convex = {}", convexity.text());
     }
     0
+}
+
+/// Whether a shape is convex as the contact model sees it (`talus mass` reports it, so that a
+/// user learns before writing a scene).
+enum Convexity {
+    /// Convex to round-off: its polygon faces.
+    Exact(usize),
+    /// Convex to the file's precision: the hull's faces and the gap.
+    Hull(usize, String),
+    /// Not convex: why, and how far.
+    No(String),
+}
+
+impl Convexity {
+    fn of(mesh: &TriMesh, precision: f64) -> Self {
+        match ConvexPolyhedron::from_mesh_within(mesh, precision) {
+            Ok((p, None)) => Convexity::Exact(p.faces.len()),
+            Ok((p, Some(gap))) => Convexity::Hull(p.faces.len(), gap.describe()),
+            Err(e) => Convexity::No(e.describe()),
+        }
+    }
+
+    fn json(&self) -> serde_json::Value {
+        match self {
+            Convexity::Exact(f) => serde_json::json!({"status": "exact", "faces": f}),
+            Convexity::Hull(f, why) => serde_json::json!({"status": "to_file_precision", "faces": f, "detail": why}),
+            Convexity::No(why) => serde_json::json!({"status": "no", "detail": why}),
+        }
+    }
+
+    fn text(&self) -> String {
+        match self {
+            Convexity::Exact(f) => format!("exact ({f} faces)"),
+            Convexity::Hull(f, why) => {
+                format!("to the file's precision ({why}); contacts use its convex hull ({f} faces)")
+            }
+            Convexity::No(why) => format!("no ({why}); mesh particles need convex shapes"),
+        }
+    }
 }
 
 /// Numbers separated by commas, each finite.

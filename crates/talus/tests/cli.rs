@@ -586,6 +586,7 @@ fn mass_prints_exact_properties_and_rejects_broken_meshes() {
     let m = 2000.0 * a * b * c;
     let close = |x: &serde_json::Value, want: f64| (x.as_f64().unwrap() - want).abs() <= 1e-12 * want.abs().max(1e-30);
     assert!(close(&v["volume"], a * b * c) && close(&v["mass"], m), "{v}");
+    assert!(v["convex"]["status"] == "exact" && v["convex"]["faces"] == 6, "{v}");
     for (k, want) in [a / 2.0, b / 2.0, c / 2.0].iter().enumerate() {
         assert!(close(&v["center_of_mass"][k], *want), "{v}");
     }

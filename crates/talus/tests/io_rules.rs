@@ -892,6 +892,22 @@ fn convex_meshes_exported_in_float32_are_accepted_and_dents_located() {
         e.contains("shapes.cube") && e.contains("not convex") && e.contains("of its size"),
         "{e}"
     );
+    // `talus mass` says it of the file before any scene is written
+    let o = run_in(&d, &["mass", "dent.stl", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["convex"]["status"] == "no", "{v}");
+    assert!(v["convex"]["detail"].as_str().unwrap().contains("of its size"), "{v}");
+    let statuses: Vec<String> = (0..8)
+        .map(|k| {
+            let o = run_in(&d, &["mass", &format!("cube{k}.stl"), "--json"]);
+            let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+            v["convex"]["status"].as_str().unwrap().to_string()
+        })
+        .collect();
+    assert!(statuses.iter().any(|s| s == "to_file_precision"), "{statuses:?}");
+    assert!(statuses.iter().all(|s| s != "no"), "{statuses:?}");
+    let o = run_in(&d, &["mass", "cube0.stl"]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("convex = "), "{o:?}");
     // and `talus overlap` says the same of the file
     let o = run_in(&d, &["overlap", "plane:0,0,1,0", "dent.stl", "--scale", "0.001"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));

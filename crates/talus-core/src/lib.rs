@@ -14,6 +14,7 @@
 pub mod analysis;
 pub mod builder;
 pub mod contact;
+pub mod fv;
 pub mod geometry;
 pub mod integrate;
 pub mod material;

@@ -139,6 +139,26 @@ pub fn overlap_convex_with(
     })
 }
 
+/// The part of A (in its own frame) inside the convex region {x : nᵢ·x ≤ dᵢ for every plane}
+/// (e.g. a tetrahedron's four faces, outward): volume and centroid, exact to round-off, and the
+/// vector area of the region's faces inside A. `None` when nothing is left. The planes' normals
+/// need not be unit.
+pub fn overlap_planes(a: &ConvexPolyhedron, planes: &[(Vec3, Real)], scratch: &mut ClipScratch) -> Option<Overlap> {
+    let eps = CLIP_TOLERANCE * a.bounding_radius;
+    scratch.in_b = false;
+    scratch.load(a, 0.0);
+    for &(n, d) in planes {
+        let len = n.length();
+        if !len.is_finite() || len <= 0.0 || !d.is_finite() {
+            return None;
+        }
+        if matches!(scratch.clip(n / len, d / len, eps), clip::Clip::Empty) {
+            return None;
+        }
+    }
+    scratch.integrate()
+}
+
 /// Overlap of a convex polyhedron (in its frame) with the solid half-space {x : n·x < d} (`n`
 /// unit, given in the same frame): P is the part of the body in the half-space, S = (cap area) ×
 /// n. `scratch`: the caller's working space (see [`ClipScratch`]).

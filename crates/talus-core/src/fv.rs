@@ -1,0 +1,342 @@
+//! Finite-volume meshes for the CFD coupling, and the solid fraction λ of a body in their cells.
+//!
+//! A mesh is OpenFOAM's polyhedral description (docs/cfd-coupling.md): points, faces (point
+//! loops, counter-clockwise seen from the owner's outside, i.e. the normal points out of the
+//! owner), each face's owner cell, and the neighbour cell of each internal face (the first
+//! `neighbour.len()` faces). Cells are arbitrary polyhedra, faces need not be planar.
+//!
+//! Each cell is cut into tetrahedra (cell centre, face centre, and each edge of the face), as
+//! OpenFOAM itself measures cell volumes: the tetrahedra of neighbouring cells meet on the same
+//! triangles (both use the face's centre), so together they tile the mesh exactly, and the solid
+//! volume a body leaves in each cell sums, over all cells, to the body's volume. A convex body's
+//! part in a tetrahedron is the body clipped by the tetrahedron's four planes, exact to round-off
+//! (`geometry::convex::overlap_planes`).
+
+use crate::geometry::convex::{overlap_planes, ClipScratch, ConvexPolyhedron};
+use crate::{Quat, Real, Vec3};
+
+/// A polyhedral finite-volume mesh.
+#[derive(Clone, Debug)]
+pub struct PolyMesh {
+    /// Point positions.
+    pub points: Vec<Vec3>,
+    /// Each face's point loop (normal, by the right-hand rule, out of its owner).
+    pub faces: Vec<Vec<u32>>,
+    /// Owner cell of each face.
+    pub owner: Vec<u32>,
+    /// Neighbour cell of each internal face (faces `0..neighbour.len()`).
+    pub neighbour: Vec<u32>,
+    /// Faces of each cell, as (face, whether the cell is its owner).
+    cell_faces: Vec<Vec<(u32, bool)>>,
+    /// Face centres (mean of the face's points) and cell centres (mean of the face centres).
+    face_centre: Vec<Vec3>,
+    cell_centre: Vec<Vec3>,
+}
+
+/// The solid a body leaves in one cell.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CellFraction {
+    /// The cell.
+    pub cell: u32,
+    /// λ: solid volume over cell volume, in [0, 1].
+    pub lambda: Real,
+    /// Solid volume in the cell [m³].
+    pub volume: Real,
+    /// Centroid of the solid in the cell.
+    pub centroid: Vec3,
+}
+
+impl PolyMesh {
+    /// A mesh from OpenFOAM's lists; `Err` names the first index out of range or a face with
+    /// fewer than 3 points.
+    pub fn new(points: Vec<Vec3>, faces: Vec<Vec<u32>>, owner: Vec<u32>, neighbour: Vec<u32>) -> Result<Self, String> {
+        if owner.len() != faces.len() {
+            return Err(format!("{} faces but {} owners", faces.len(), owner.len()));
+        }
+        if neighbour.len() > faces.len() {
+            return Err(format!("{} neighbours for {} faces", neighbour.len(), faces.len()));
+        }
+        if let Some(p) = points.iter().position(|p| !p.is_finite()) {
+            return Err(format!("point {p} is not finite"));
+        }
+        let n_cells = owner
+            .iter()
+            .chain(&neighbour)
+            .map(|&c| c as usize + 1)
+            .max()
+            .unwrap_or(0);
+        let mut cell_faces = vec![Vec::new(); n_cells];
+        for (f, face) in faces.iter().enumerate() {
+            if face.len() < 3 {
+                return Err(format!("face {f} has {} points", face.len()));
+            }
+            if let Some(&p) = face.iter().find(|&&p| p as usize >= points.len()) {
+                return Err(format!("face {f} names point {p} of {}", points.len()));
+            }
+            cell_faces[owner[f] as usize].push((f as u32, true));
+            if let Some(&nb) = neighbour.get(f) {
+                cell_faces[nb as usize].push((f as u32, false));
+            }
+        }
+        let face_centre: Vec<Vec3> = faces
+            .iter()
+            .map(|f| f.iter().map(|&p| points[p as usize]).sum::<Vec3>() / f.len() as Real)
+            .collect();
+        let cell_centre = cell_faces
+            .iter()
+            .map(|fs| fs.iter().map(|&(f, _)| face_centre[f as usize]).sum::<Vec3>() / fs.len().max(1) as Real)
+            .collect();
+        Ok(PolyMesh {
+            points,
+            faces,
+            owner,
+            neighbour,
+            cell_faces,
+            face_centre,
+            cell_centre,
+        })
+    }
+
+    /// Number of cells.
+    pub fn n_cells(&self) -> usize {
+        self.cell_faces.len()
+    }
+
+    /// Calls `f(a, b, p, q)` for each tetrahedron of `cell`: its centre a, a face centre b and an
+    /// edge p → q of that face, oriented so that the triangle (b, p, q) faces out of the cell (the
+    /// signed volume is positive for a cell star-shaped about its centre).
+    fn tets(&self, cell: usize, mut f: impl FnMut(Vec3, Vec3, Vec3, Vec3)) {
+        let a = self.cell_centre[cell];
+        for &(face, owned) in &self.cell_faces[cell] {
+            let loop_ = &self.faces[face as usize];
+            let b = self.face_centre[face as usize];
+            let m = loop_.len();
+            for k in 0..m {
+                let (p, q) = (self.points[loop_[k] as usize], self.points[loop_[(k + 1) % m] as usize]);
+                // the face's normal points out of its owner: seen from outside, p → q turns
+                // counter-clockwise, so (b, p, q) winds outward for the owner, inward for the
+                // neighbour
+                if owned {
+                    f(a, b, p, q);
+                } else {
+                    f(a, b, q, p);
+                }
+            }
+        }
+    }
+
+    /// Volume of each cell (the sum of its tetrahedra).
+    pub fn cell_volumes(&self) -> Vec<Real> {
+        (0..self.n_cells())
+            .map(|c| {
+                let mut v = 0.0;
+                self.tets(c, |a, b, p, q| v += tet_volume(a, b, p, q));
+                v
+            })
+            .collect()
+    }
+
+    /// Centre of each cell (the mean of its face centres, the apex of its tetrahedra).
+    pub fn cell_centres(&self) -> &[Vec3] {
+        &self.cell_centre
+    }
+
+    /// The solid fraction of a convex body posed by (`q`, `t`) (a body-frame point p lands at
+    /// q p + t) in each of `cells` it reaches, with the solid's volume and centroid; cells it
+    /// misses are left out. `scratch`: the clipper's working space.
+    pub fn solid_fractions(
+        &self,
+        body: &ConvexPolyhedron,
+        (q, t): (Quat, Vec3),
+        cells: impl IntoIterator<Item = u32>,
+        scratch: &mut ClipScratch,
+    ) -> Vec<CellFraction> {
+        let inv = q.inverse();
+        let centre = q * body.centre + t;
+        let r = body.bounding_radius;
+        let mut out = Vec::new();
+        for cell in cells {
+            let (mut cell_volume, mut solid, mut moment) = (0.0, 0.0, Vec3::ZERO);
+            self.tets(cell as usize, |a, b, p, qv| {
+                let v = tet_volume(a, b, p, qv);
+                cell_volume += v;
+                // the tetrahedron's bounding sphere against the body's
+                let m = 0.25 * (a + b + p + qv);
+                let rt = [a, b, p, qv].iter().map(|x| x.distance(m)).fold(0.0, Real::max);
+                if m.distance(centre) > r + rt || v == 0.0 {
+                    return;
+                }
+                // the tetrahedron's four planes, outward, in the body's frame
+                let corners = [a, b, p, qv].map(|x| inv * (x - t));
+                let planes = [[0, 2, 1, 3], [0, 1, 3, 2], [0, 3, 2, 1], [1, 2, 3, 0]].map(|[i, j, k, o]| {
+                    let n = (corners[j] - corners[i]).cross(corners[k] - corners[i]);
+                    // outward: away from the opposite corner
+                    let n = if n.dot(corners[o] - corners[i]) > 0.0 { -n } else { n };
+                    (n, n.dot(corners[i]))
+                });
+                // a tetrahedron of negative volume (a cell not star-shaped about its centre)
+                // counts negative, as it does in the cell's volume
+                if let Some(o) = overlap_planes(body, &planes, scratch) {
+                    let w = o.volume.copysign(v);
+                    solid += w;
+                    moment += w * (q * o.centroid + t);
+                }
+            });
+            if solid > 0.0 && cell_volume > 0.0 {
+                out.push(CellFraction {
+                    cell,
+                    lambda: (solid / cell_volume).min(1.0),
+                    volume: solid,
+                    centroid: moment / solid,
+                });
+            }
+        }
+        out
+    }
+}
+
+/// Signed volume of the tetrahedron with apex a over the triangle (b, c, d): positive when a
+/// lies behind the triangle, seen from the side its normal (c − b) × (d − b) points to.
+fn tet_volume(a: Vec3, b: Vec3, c: Vec3, d: Vec3) -> Real {
+    (c - b).cross(d - b).dot(b - a) / 6.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::mass::mass_properties;
+    use crate::mesh::primitives::icosphere;
+    use crate::rng::Rng;
+
+    /// An n × n × n hex mesh of [0, 1]³ with its inner points moved at random by up to
+    /// `jitter` of a cell (so faces are not planar), in OpenFOAM's lists.
+    fn hex_mesh(n: usize, jitter: Real, seed: u64) -> PolyMesh {
+        let mut rng = Rng::new(seed);
+        let id = |i: usize, j: usize, k: usize| (i + (n + 1) * (j + (n + 1) * k)) as u32;
+        let h = 1.0 / n as Real;
+        let mut points = Vec::new();
+        for k in 0..=n {
+            for j in 0..=n {
+                for i in 0..=n {
+                    let inner = |x: usize| x > 0 && x < n;
+                    let mut p = Vec3::new(i as Real, j as Real, k as Real) * h;
+                    if inner(i) && inner(j) && inner(k) {
+                        p += Vec3::new(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5) * (jitter * h);
+                    }
+                    points.push(p);
+                }
+            }
+        }
+        let cell = |i: usize, j: usize, k: usize| (i + n * (j + n * k)) as u32;
+        let (mut internal, mut boundary) = (Vec::new(), Vec::new());
+        // faces normal to x, y and z: the loop counter-clockwise seen from +axis
+        for k in 0..n {
+            for j in 0..n {
+                for i in 0..=n {
+                    let f = vec![id(i, j, k), id(i, j + 1, k), id(i, j + 1, k + 1), id(i, j, k + 1)];
+                    push_face(&mut internal, &mut boundary, f, i, n, |x| cell(x, j, k));
+                }
+            }
+        }
+        for k in 0..n {
+            for j in 0..=n {
+                for i in 0..n {
+                    let f = vec![id(i, j, k), id(i, j, k + 1), id(i + 1, j, k + 1), id(i + 1, j, k)];
+                    push_face(&mut internal, &mut boundary, f, j, n, |y| cell(i, y, k));
+                }
+            }
+        }
+        for k in 0..=n {
+            for j in 0..n {
+                for i in 0..n {
+                    let f = vec![id(i, j, k), id(i + 1, j, k), id(i + 1, j + 1, k), id(i, j + 1, k)];
+                    push_face(&mut internal, &mut boundary, f, k, n, |z| cell(i, j, z));
+                }
+            }
+        }
+        let mut faces = Vec::new();
+        let (mut owner, mut neighbour) = (Vec::new(), Vec::new());
+        for (f, o, nb) in internal {
+            faces.push(f);
+            owner.push(o);
+            neighbour.push(nb);
+        }
+        for (f, o) in boundary {
+            faces.push(f);
+            owner.push(o);
+        }
+        PolyMesh::new(points, faces, owner, neighbour).unwrap()
+    }
+
+    /// A face at layer `l` along its axis (its loop counter-clockwise seen from +axis): between
+    /// cells l − 1 (owner, the normal points out of it) and l, or on the boundary (reversed at
+    /// l = 0, where the only cell is on the + side).
+    #[allow(clippy::type_complexity)]
+    fn push_face(
+        internal: &mut Vec<(Vec<u32>, u32, u32)>,
+        boundary: &mut Vec<(Vec<u32>, u32)>,
+        mut f: Vec<u32>,
+        l: usize,
+        n: usize,
+        cell: impl Fn(usize) -> u32,
+    ) {
+        if l == 0 {
+            f.reverse();
+            boundary.push((f, cell(0)));
+        } else if l == n {
+            boundary.push((f, cell(n - 1)));
+        } else {
+            internal.push((f, cell(l - 1), cell(l)));
+        }
+    }
+
+    #[test]
+    fn the_solid_in_the_cells_sums_to_the_body() {
+        let mesh = hex_mesh(8, 0.4, 3);
+        let vols = mesh.cell_volumes();
+        assert!(
+            (vols.iter().sum::<Real>() - 1.0).abs() < 1e-14,
+            "{}",
+            vols.iter().sum::<Real>()
+        );
+        assert!(vols.iter().all(|&v| v > 0.0));
+        let sc = &mut ClipScratch::default();
+        let ico = icosphere(2, 0.27);
+        let body = ConvexPolyhedron::from_mesh(&ico).unwrap();
+        let mp = mass_properties(&ico);
+        let mut rng = Rng::new(11);
+        for _ in 0..5 {
+            let axis = Vec3::new(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5).normalize();
+            let q = Quat::from_axis_angle(axis, 6.0 * rng.uniform());
+            let t = Vec3::new(0.3, 0.3, 0.3) + 0.4 * Vec3::new(rng.uniform(), rng.uniform(), rng.uniform());
+            let fr = mesh.solid_fractions(&body, (q, t), 0..mesh.n_cells() as u32, sc);
+            let solid: Real = fr.iter().map(|c| c.volume).sum();
+            assert!(
+                (solid / mp.volume - 1.0).abs() < 1e-12,
+                "Σ λV = {solid}, body {}",
+                mp.volume
+            );
+            println!(
+                "sum of lambda V over the body volume, less 1: {:e}",
+                solid / mp.volume - 1.0
+            );
+            let lv: Real = fr.iter().map(|c| c.lambda * vols[c.cell as usize]).sum();
+            assert!((lv / mp.volume - 1.0).abs() < 1e-12);
+            let centroid = fr.iter().map(|c| c.volume * c.centroid).sum::<Vec3>() / solid;
+            assert!((centroid - (q * mp.centroid + t)).length() < 1e-12);
+            assert!(fr.iter().all(|c| c.lambda > 0.0 && c.lambda <= 1.0));
+            // the cells wholly inside are full
+            let full = fr.iter().filter(|c| c.lambda > 1.0 - 1e-12).count();
+            assert!(full >= 4 && full < fr.len(), "{full} of {} cells full", fr.len());
+        }
+    }
+
+    #[test]
+    fn bad_lists_are_refused() {
+        let p = vec![Vec3::ZERO, Vec3::X, Vec3::Y];
+        assert!(PolyMesh::new(p.clone(), vec![vec![0, 1]], vec![0], vec![]).is_err());
+        assert!(PolyMesh::new(p.clone(), vec![vec![0, 1, 5]], vec![0], vec![]).is_err());
+        assert!(PolyMesh::new(p.clone(), vec![vec![0, 1, 2]], vec![], vec![]).is_err());
+        assert!(PolyMesh::new(vec![Vec3::NAN; 3], vec![vec![0, 1, 2]], vec![0], vec![]).is_err());
+    }
+}

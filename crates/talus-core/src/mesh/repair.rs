@@ -309,10 +309,18 @@ fn merge_vertices(raw: &[[Vec3; 3]], lo: Vec3, tol: Real) -> (Vec<Vec3>, Vec<u32
         [q.x as i64, q.y as i64, q.z as i64]
     };
     let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::new();
+    // a corner equal to one kept already is that one (as the search below would find first):
+    // one lookup for the five in six corners of a closed mesh that repeat one
+    let mut exact: HashMap<[u64; 3], u32> = HashMap::new();
     let mut verts: Vec<Vec3> = Vec::new();
     let mut index = Vec::with_capacity(3 * raw.len());
     let mut merged = 0usize;
     for v in raw.iter().flatten() {
+        let bits = [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
+        if let Some(&i) = exact.get(&bits) {
+            index.push(i);
+            continue;
+        }
         let c = cell(*v);
         let mut found: Option<u32> = None;
         'search: for dx in -1..=1 {
@@ -338,12 +346,15 @@ fn merge_vertices(raw: &[[Vec3; 3]], lo: Vec3, tol: Real) -> (Vec<Vec3>, Vec<u32
                 if verts[i as usize] != *v {
                     merged += 1;
                 }
+                // the next copy of this corner finds the same (lowest-index) vertex
+                exact.insert(bits, i);
                 i
             }
             None => {
                 let i = verts.len() as u32;
                 verts.push(*v);
                 grid.entry(c).or_default().push(i);
+                exact.insert(bits, i);
                 i
             }
         };

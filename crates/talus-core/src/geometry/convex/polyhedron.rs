@@ -136,33 +136,62 @@ impl ConvexPolyhedron {
     }
 }
 
-/// The mesh's directed edges (from, to, triangle), sorted: the neighbour of a triangle across
-/// a→b is the triangle holding b→a.
-struct Edges(Vec<(u32, u32, u32)>);
+/// The triangle across each edge of each triangle, found once: `opp[3 t + k]` is across edge
+/// k (corner k to corner k + 1) of triangle t, or `u32::MAX` if none.
+struct Edges {
+    opp: Vec<u32>,
+}
 
 impl Edges {
     /// `Err` if an edge is used twice in one direction.
     fn of(mesh: &TriMesh) -> Result<Self, String> {
-        let mut edges: Vec<(u32, u32, u32)> = Vec::with_capacity(3 * mesh.triangles.len());
+        // (lower corner, upper corner, from, 3 t + k): the two sides of an edge end up adjacent
+        let mut edges: Vec<(u32, u32, u32, u32)> = Vec::with_capacity(3 * mesh.triangles.len());
         for (t, tri) in mesh.triangles.iter().enumerate() {
             for k in 0..3 {
-                edges.push((tri[k], tri[(k + 1) % 3], t as u32));
+                let (a, b) = (tri[k], tri[(k + 1) % 3]);
+                edges.push((a.min(b), a.max(b), a, (3 * t + k) as u32));
             }
         }
         edges.sort_unstable();
-        for w in edges.windows(2) {
-            if (w[0].0, w[0].1) == (w[1].0, w[1].1) {
-                return Err(format!("edge {}-{} is used twice in one direction", w[0].0, w[0].1));
+        let mut opp = vec![u32::MAX; edges.len()];
+        let mut i = 0;
+        while i < edges.len() {
+            let mut j = i + 1;
+            while j < edges.len() && (edges[j].0, edges[j].1) == (edges[i].0, edges[i].1) {
+                j += 1;
             }
+            let group = &edges[i..j];
+            // sorted by `from` within the edge: one of each direction is (lower, upper)
+            if let Some(w) = group.windows(2).find(|w| w[0].2 == w[1].2) {
+                let (from, to) = if w[0].2 == w[0].0 {
+                    (w[0].0, w[0].1)
+                } else {
+                    (w[0].1, w[0].0)
+                };
+                return Err(format!("edge {from}-{to} is used twice in one direction"));
+            }
+            if group.len() == 2 {
+                opp[group[0].3 as usize] = group[1].3 / 3;
+                opp[group[1].3 as usize] = group[0].3 / 3;
+            }
+            i = j;
         }
-        Ok(Edges(edges))
+        Ok(Edges { opp })
     }
 
-    /// The triangle across the edge from → to.
-    fn across(&self, from: u32, to: u32) -> Result<u32, String> {
-        match self.0.binary_search_by(|e| (e.0, e.1).cmp(&(to, from))) {
-            Ok(i) => Ok(self.0[i].2),
-            Err(_) => Err(format!("edge {from}-{to} has no opposite edge: the mesh is not closed")),
+    /// The triangle across edge k of triangle t (from `mesh.triangles[t][k]` to the next corner).
+    fn across(&self, mesh: &TriMesh, t: usize, k: usize) -> Result<u32, String> {
+        match self.opp[3 * t + k] {
+            u32::MAX => {
+                let tri = mesh.triangles[t];
+                Err(format!(
+                    "edge {}-{} has no opposite edge: the mesh is not closed",
+                    tri[k],
+                    tri[(k + 1) % 3]
+                ))
+            }
+            u => Ok(u),
         }
     }
 }
@@ -198,9 +227,8 @@ fn planar_regions(mesh: &TriMesh, edges: &Edges, tol: Real) -> Result<(Vec<u32>,
         while i < members.len() {
             let t = members[i] as usize;
             i += 1;
-            let tri = mesh.triangles[t];
             for k in 0..3 {
-                let u = edges.across(tri[k], tri[(k + 1) % 3])? as usize;
+                let u = edges.across(mesh, t, k)? as usize;
                 if group[u] == u32::MAX
                     && tri_n[u].dot(n) > 0.0
                     && mesh.corners(u).iter().all(|p| (n.dot(*p) - o).abs() <= tol)
@@ -226,7 +254,7 @@ fn boundary_loops(mesh: &TriMesh, edges: &Edges, group: &[u32], groups: &[Vec<u3
             let tri = mesh.triangles[t as usize];
             for k in 0..3 {
                 let (a, b) = (tri[k], tri[(k + 1) % 3]);
-                if group[edges.across(a, b)? as usize] != g as u32 {
+                if group[edges.across(mesh, t as usize, k)? as usize] != g as u32 {
                     bnd.push((a, b));
                 }
             }

@@ -166,8 +166,25 @@ impl PolyMesh {
                 if m.distance(centre) > r + rt || v == 0.0 {
                     return;
                 }
-                // the tetrahedron's four planes, outward, in the body's frame
                 let corners = [a, b, p, qv].map(|x| inv * (x - t));
+                // wholly inside the body (every corner behind every face): all of it is solid
+                if corners
+                    .iter()
+                    .all(|x| body.faces.iter().all(|f| f.normal.dot(*x) <= f.offset))
+                {
+                    solid += v;
+                    moment += v * m;
+                    return;
+                }
+                // wholly in front of one face: none of it is
+                if body
+                    .faces
+                    .iter()
+                    .any(|f| corners.iter().all(|x| f.normal.dot(*x) > f.offset))
+                {
+                    return;
+                }
+                // the tetrahedron's four planes, outward, in the body's frame
                 let planes = [[0, 2, 1, 3], [0, 1, 3, 2], [0, 3, 2, 1], [1, 2, 3, 0]].map(|[i, j, k, o]| {
                     let n = (corners[j] - corners[i]).cross(corners[k] - corners[i]);
                     // outward: away from the opposite corner
@@ -329,6 +346,38 @@ mod tests {
             let full = fr.iter().filter(|c| c.lambda > 1.0 - 1e-12).count();
             assert!(full >= 4 && full < fr.len(), "{full} of {} cells full", fr.len());
         }
+    }
+
+    /// Cost of λ (a benchmark, not a timed test): a 32³ mesh of jittered hexes and a convex
+    /// body of 320 faces covering a tenth of it, every cell tried.
+    #[test]
+    #[ignore = "benchmark: cargo test --release -p talus-core --lib lambda_cost -- --ignored --nocapture"]
+    fn lambda_cost() {
+        let mesh = hex_mesh(32, 0.4, 5);
+        let body = ConvexPolyhedron::from_mesh(&icosphere(2, 0.3)).unwrap();
+        let sc = &mut ClipScratch::default();
+        let pose = (
+            Quat::from_axis_angle(Vec3::new(1.0, 2.0, 3.0).normalize(), 0.7),
+            Vec3::splat(0.5),
+        );
+        let start = std::time::Instant::now();
+        let mut reps = 0;
+        let mut fr = Vec::new();
+        while start.elapsed().as_secs_f64() < 2.0 {
+            fr = mesh.solid_fractions(&body, pose, 0..mesh.n_cells() as u32, sc);
+            reps += 1;
+        }
+        let s = start.elapsed().as_secs_f64() / reps as Real;
+        let cut = fr.iter().filter(|c| c.lambda < 1.0 - 1e-12).count();
+        println!(
+            "{} cells, {} with solid ({} cut, {} full): {:.3} ms per evaluation, {:.2} us per cell with solid",
+            mesh.n_cells(),
+            fr.len(),
+            cut,
+            fr.len() - cut,
+            s * 1e3,
+            s * 1e6 / fr.len() as Real
+        );
     }
 
     #[test]

@@ -15,7 +15,7 @@
 //! 2 as obtuse); a node splitting a straight edge is a corner (LIGGGHTS reaches it as an edge
 //! contact clamped to the node).
 
-use crate::mesh::TriMesh;
+use crate::mesh::{EdgeSide, TriMesh};
 use crate::{Real, Vec3};
 
 /// Default coplanarity of two triangles: |n_a · n_b| above this (LIGGGHTS's `curvature`
@@ -83,41 +83,26 @@ impl SurfaceMesh {
                 (b - a).cross(c - a).normalize_or_zero()
             })
             .collect();
-        // undirected edges (min, max, triangle, k), sorted: triangles sharing an edge are adjacent
-        let mut edges: Vec<(u32, u32, u32, u8)> = Vec::with_capacity(3 * nt);
-        for (t, tri) in mesh.triangles.iter().enumerate() {
-            for k in 0..3 {
-                let (a, b) = (tri[k], tri[(k + 1) % 3]);
-                edges.push((a.min(b), a.max(b), t as u32, k as u8));
-            }
-        }
-        edges.sort_unstable();
+        let sides = crate::mesh::edge_sides(&mesh.triangles);
         let mut neighbour = vec![[u32::MAX; 3]; nt];
         let mut edge_active = vec![[true; 3]; nt];
         let mut coplanar = vec![[false; 3]; nt];
-        let mut i = 0;
-        while i < edges.len() {
-            let mut j = i + 1;
-            while j < edges.len() && (edges[j].0, edges[j].1) == (edges[i].0, edges[i].1) {
-                j += 1;
-            }
+        for group in sides.chunk_by(EdgeSide::same_edge) {
             // every triangle on this edge: the edge is active on the largest index only, and on
             // none when some pair is coplanar (a flat continuation covers it)
-            let group = &edges[i..j];
-            let last = group.iter().map(|e| e.2).max().unwrap_or(0);
+            let last = group.iter().map(|e| e.tri).max().unwrap_or(0);
             let flat =
-                group.len() == 2 && normal[group[0].2 as usize].dot(normal[group[1].2 as usize]).abs() > curvature;
-            for &(_, _, t, k) in group {
-                let (t, k) = (t as usize, k as usize);
-                edge_active[t][k] = !flat && (group.len() == 1 || t as u32 == last);
+                group.len() == 2 && normal[group[0].tri as usize].dot(normal[group[1].tri as usize]).abs() > curvature;
+            for e in group {
+                let (t, k) = (e.tri as usize, e.k as usize);
+                edge_active[t][k] = !flat && (group.len() == 1 || e.tri == last);
                 coplanar[t][k] = flat;
                 if group.len() == 2 {
-                    neighbour[t][k] = group.iter().find(|e| e.2 as usize != t).map_or(u32::MAX, |e| e.2);
+                    neighbour[t][k] = group.iter().find(|o| o.tri != e.tri).map_or(u32::MAX, |o| o.tri);
                 }
             }
-            i = j;
         }
-        let corner_active = corners_active(mesh, &edges, &edge_active);
+        let corner_active = corners_active(mesh, &sides, &edge_active);
         let tol = (0..nt)
             .map(|t| {
                 let c = mesh.corners(t);
@@ -222,14 +207,14 @@ impl SurfaceMesh {
 /// edge at the node is active (on any triangle). A node inside a flat region is no corner (the
 /// faces around it cover it); a node splitting a straight edge is one, so that a sphere whose
 /// nearest point is that node gets one contact, not one per edge segment ending there.
-fn corners_active(mesh: &TriMesh, edges: &[(u32, u32, u32, u8)], edge_active: &[[bool; 3]]) -> Vec<[bool; 3]> {
+fn corners_active(mesh: &TriMesh, sides: &[EdgeSide], edge_active: &[[bool; 3]]) -> Vec<[bool; 3]> {
     let nv = mesh.vertices.len();
     let mut owner = vec![None::<u32>; nv];
     let mut has_active = vec![false; nv];
-    for &(a, b, t, k) in edges {
-        if edge_active[t as usize][k as usize] {
-            has_active[a as usize] = true;
-            has_active[b as usize] = true;
+    for e in sides {
+        if edge_active[e.tri as usize][e.k as usize] {
+            has_active[e.lo as usize] = true;
+            has_active[e.hi as usize] = true;
         }
     }
     for (t, tri) in mesh.triangles.iter().enumerate() {

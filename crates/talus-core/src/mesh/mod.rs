@@ -10,6 +10,67 @@ pub mod repair;
 
 use crate::{Real, Vec3};
 
+/// One side of an undirected mesh edge: edge `k` of triangle `tri`, from its corner k to corner
+/// k + 1; `lo` < `hi` (or equal, for a degenerate triangle) are the edge's two corners.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub struct EdgeSide {
+    /// The lower corner index.
+    pub lo: u32,
+    /// The higher corner index.
+    pub hi: u32,
+    /// The triangle.
+    pub tri: u32,
+    /// Which of its edges.
+    pub k: u8,
+    /// Whether the triangle runs the edge from `lo` to `hi`.
+    pub forward: bool,
+}
+
+impl EdgeSide {
+    /// Whether two sides lie on one undirected edge (for `chunk_by`).
+    pub fn same_edge(a: &EdgeSide, b: &EdgeSide) -> bool {
+        (a.lo, a.hi) == (b.lo, b.hi)
+    }
+
+    /// The corner the triangle runs the edge from.
+    pub fn from(&self) -> u32 {
+        if self.forward {
+            self.lo
+        } else {
+            self.hi
+        }
+    }
+
+    /// The corner the triangle runs the edge to.
+    pub fn to(&self) -> u32 {
+        if self.forward {
+            self.hi
+        } else {
+            self.lo
+        }
+    }
+}
+
+/// Every edge of every triangle, sorted so that the sides of one undirected edge are adjacent
+/// (then by triangle and edge): `sides.chunk_by(EdgeSide::same_edge)` yields them edge by edge.
+pub fn edge_sides(triangles: &[[u32; 3]]) -> Vec<EdgeSide> {
+    let mut sides = Vec::with_capacity(3 * triangles.len());
+    for (t, tri) in triangles.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (tri[k], tri[(k + 1) % 3]);
+            sides.push(EdgeSide {
+                lo: a.min(b),
+                hi: a.max(b),
+                tri: t as u32,
+                k: k as u8,
+                forward: a < b,
+            });
+        }
+    }
+    sides.sort_unstable();
+    sides
+}
+
 /// A closed, consistently outward-oriented triangle mesh with shared vertices.
 ///
 /// Invariants (established by [`repair::build`]): every undirected edge is shared by exactly

@@ -427,37 +427,23 @@ fn drop_duplicates(tris: Vec<[u32; 3]>) -> (Vec<[u32; 3]>, usize, usize) {
 /// whether it runs that edge in the same direction. Errors unless every undirected edge has
 /// exactly two incident triangles.
 fn edge_adjacency(tris: &[[u32; 3]], verts: &[Vec3]) -> Result<Vec<[(u32, bool); 3]>, MeshError> {
-    // (lo, hi, triangle, edge slot, forward = lo→hi)
-    let mut half: Vec<(u32, u32, u32, u8, bool)> = Vec::with_capacity(3 * tris.len());
-    for (t, tri) in tris.iter().enumerate() {
-        for k in 0..3 {
-            let (a, b) = (tri[k], tri[(k + 1) % 3]);
-            half.push((a.min(b), a.max(b), t as u32, k as u8, a < b));
-        }
-    }
-    half.sort_unstable();
-    let mut groups: Vec<(usize, usize)> = Vec::with_capacity(half.len() / 2);
+    let half = super::edge_sides(tris);
+    let mut groups: Vec<&[super::EdgeSide]> = Vec::with_capacity(half.len() / 2);
     let (mut open, mut open_ex) = (0usize, None);
     let (mut nonman, mut nonman_ex) = (0usize, None);
-    let mut g = 0;
-    while g < half.len() {
-        let mut e = g + 1;
-        while e < half.len() && half[e].0 == half[g].0 && half[e].1 == half[g].1 {
-            e += 1;
-        }
-        let ends = (verts[half[g].0 as usize], verts[half[g].1 as usize]);
-        match e - g {
+    for group in half.chunk_by(super::EdgeSide::same_edge) {
+        let ends = (verts[group[0].lo as usize], verts[group[0].hi as usize]);
+        match group.len() {
             1 => {
                 open += 1;
                 open_ex.get_or_insert(ends);
             }
-            2 => groups.push((g, e)),
+            2 => groups.push(group),
             k => {
                 nonman += 1;
                 nonman_ex.get_or_insert((ends, k));
             }
         }
-        g = e;
     }
     if let Some((example, faces)) = nonman_ex {
         return Err(MeshError::NonManifold {
@@ -473,11 +459,11 @@ fn edge_adjacency(tris: &[[u32; 3]], verts: &[Vec3]) -> Result<Vec<[(u32, bool);
         });
     }
     let mut adj = vec![[(u32::MAX, false); 3]; tris.len()];
-    for (g, _) in groups {
-        let (x, y) = (half[g], half[g + 1]);
-        let same = x.4 == y.4;
-        adj[x.2 as usize][x.3 as usize] = (y.2, same);
-        adj[y.2 as usize][y.3 as usize] = (x.2, same);
+    for g in groups {
+        let (x, y) = (g[0], g[1]);
+        let same = x.forward == y.forward;
+        adj[x.tri as usize][x.k as usize] = (y.tri, same);
+        adj[y.tri as usize][y.k as usize] = (x.tri, same);
     }
     Ok(adj)
 }

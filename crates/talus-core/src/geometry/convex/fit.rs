@@ -181,19 +181,17 @@ fn hull_gap(mesh: &TriMesh, precision: Real, tris: &[[u32; 3]]) -> (TriMesh, Hul
         })
         .collect();
     let hull = TriMesh { vertices, triangles };
+    // each hull face's plane, and the hull's area
+    let mut area = 0.0;
     let planes: Vec<(Vec3, Real)> = (0..hull.triangles.len())
         .map(|t| {
             let [a, b, c] = hull.corners(t);
-            let n = (b - a).cross(c - a).normalize_or_zero();
+            let cr = (b - a).cross(c - a);
+            area += 0.5 * cr.length();
+            let n = cr.normalize_or_zero();
             (n, n.dot(a))
         })
         .collect();
-    let area: Real = (0..hull.triangles.len())
-        .map(|t| {
-            let [a, b, c] = hull.corners(t);
-            0.5 * (b - a).cross(c - a).length()
-        })
-        .sum();
     let hull_volume = mass_properties(&hull).volume;
     let (depth, vertex) = deepest_vertex(mesh, &hull, &planes, &remap);
     let gap = HullGap {
@@ -276,26 +274,22 @@ fn deepest_vertex(
 
 /// The largest inward fold across an edge (see [`HullGap::fold`]).
 fn largest_fold(mesh: &TriMesh) -> Option<(Real, [Vec3; 2])> {
-    let mut edges: Vec<(u32, u32, u32)> = Vec::with_capacity(3 * mesh.triangles.len());
-    for (t, tri) in mesh.triangles.iter().enumerate() {
-        for k in 0..3 {
-            edges.push((tri[k], tri[(k + 1) % 3], t as u32));
-        }
-    }
-    edges.sort_unstable();
+    let sides = crate::mesh::edge_sides(&mesh.triangles);
     let mut best: Option<(Real, [Vec3; 2])> = None;
-    for &(a, b, t) in &edges {
-        let Ok(i) = edges.binary_search_by(|e| (e.0, e.1).cmp(&(b, a))) else {
-            continue;
-        };
-        let u = mesh.triangles[edges[i].2 as usize];
-        let far = u.iter().copied().find(|&v| v != a && v != b).unwrap_or(u[0]);
-        let [p, q, r] = mesh.corners(t as usize);
-        let n = (q - p).cross(r - p).normalize_or_zero();
-        let (pa, pb) = (mesh.vertices[a as usize], mesh.vertices[b as usize]);
-        let h = n.dot(mesh.vertices[far as usize] - pa);
-        if h > best.map_or(0.0, |b| b.0) {
-            best = Some((h, [pa, pb]));
+    for pair in sides.chunk_by(crate::mesh::EdgeSide::same_edge) {
+        let [x, y] = pair else { continue };
+        // each side against the plane of its triangle: the far corner of the other triangle
+        for (s, o) in [(x, y), (y, x)] {
+            let (a, b) = (s.from(), s.to());
+            let u = mesh.triangles[o.tri as usize];
+            let far = u.iter().copied().find(|&v| v != a && v != b).unwrap_or(u[0]);
+            let [p, q, r] = mesh.corners(s.tri as usize);
+            let n = (q - p).cross(r - p).normalize_or_zero();
+            let (pa, pb) = (mesh.vertices[a as usize], mesh.vertices[b as usize]);
+            let h = n.dot(mesh.vertices[far as usize] - pa);
+            if h > best.map_or(0.0, |b| b.0) {
+                best = Some((h, [pa, pb]));
+            }
         }
     }
     best

@@ -145,37 +145,18 @@ struct Edges {
 impl Edges {
     /// `Err` if an edge is used twice in one direction.
     fn of(mesh: &TriMesh) -> Result<Self, String> {
-        // (lower corner, upper corner, from, 3 t + k): the two sides of an edge end up adjacent
-        let mut edges: Vec<(u32, u32, u32, u32)> = Vec::with_capacity(3 * mesh.triangles.len());
-        for (t, tri) in mesh.triangles.iter().enumerate() {
-            for k in 0..3 {
-                let (a, b) = (tri[k], tri[(k + 1) % 3]);
-                edges.push((a.min(b), a.max(b), a, (3 * t + k) as u32));
+        let sides = crate::mesh::edge_sides(&mesh.triangles);
+        let mut opp = vec![u32::MAX; sides.len()];
+        for group in sides.chunk_by(crate::mesh::EdgeSide::same_edge) {
+            for (i, a) in group.iter().enumerate() {
+                if let Some(b) = group[i + 1..].iter().find(|b| b.forward == a.forward) {
+                    return Err(format!("edge {}-{} is used twice in one direction", b.from(), b.to()));
+                }
             }
-        }
-        edges.sort_unstable();
-        let mut opp = vec![u32::MAX; edges.len()];
-        let mut i = 0;
-        while i < edges.len() {
-            let mut j = i + 1;
-            while j < edges.len() && (edges[j].0, edges[j].1) == (edges[i].0, edges[i].1) {
-                j += 1;
+            if let [a, b] = group {
+                opp[3 * a.tri as usize + a.k as usize] = b.tri;
+                opp[3 * b.tri as usize + b.k as usize] = a.tri;
             }
-            let group = &edges[i..j];
-            // sorted by `from` within the edge: one of each direction is (lower, upper)
-            if let Some(w) = group.windows(2).find(|w| w[0].2 == w[1].2) {
-                let (from, to) = if w[0].2 == w[0].0 {
-                    (w[0].0, w[0].1)
-                } else {
-                    (w[0].1, w[0].0)
-                };
-                return Err(format!("edge {from}-{to} is used twice in one direction"));
-            }
-            if group.len() == 2 {
-                opp[group[0].3 as usize] = group[1].3 / 3;
-                opp[group[1].3 as usize] = group[0].3 / 3;
-            }
-            i = j;
         }
         Ok(Edges { opp })
     }

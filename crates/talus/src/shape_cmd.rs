@@ -395,9 +395,7 @@ pub fn overlap(a: &OverlapA, b_path: &Path, scale: f64, translate: Vec3, rotate:
         }
     }
     // the normal is S/|S|, undefined for an engulfed region (volumetric-model.md)
-    let normal = |v: f64, s: Vec3| {
-        (s.length() > talus_core::contact::volumetric::ENGULFED * v.powf(2.0 / 3.0)).then(|| s / s.length())
-    };
+    let normal = |v: f64, s: Vec3| (!talus_core::contact::volumetric::engulfed(s.length(), v)).then(|| s / s.length());
     if json {
         let list: Vec<_> = regions
             .iter()

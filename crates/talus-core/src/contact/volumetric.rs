@@ -19,6 +19,12 @@ pub use crate::geometry::VolumeContact;
 /// run produces, where A_c is of the order of V°^(2/3) or larger).
 pub const ENGULFED: Real = 1e-12;
 
+/// Whether a contact of area `area` and volume `volume` > 0 is engulfed (see [`ENGULFED`]):
+/// A_c ≤ ENGULFED V°^(2/3), compared cubed (no pow on every contact); a NaN area is.
+pub fn engulfed(area: Real, volume: Real) -> bool {
+    area.is_nan() || area * area * area <= ENGULFED * ENGULFED * ENGULFED * volume * volume
+}
+
 /// The bodies' kinematics at a contact: centres of mass, velocities, spins, masses.
 #[derive(Clone, Copy, Debug)]
 pub struct BodyState {
@@ -52,8 +58,7 @@ pub fn force(
     if g.volume.is_nan() || g.volume <= 0.0 {
         return (PairForce::default(), 0.0);
     }
-    // A_c ≤ ENGULFED V°^(2/3), cubed: no pow on every contact
-    if area.is_nan() || area * area * area <= ENGULFED * ENGULFED * ENGULFED * g.volume * g.volume {
+    if engulfed(area, g.volume) {
         // one body (nearly) inside the other, or inside a wall's solid: no surface to push
         // across and no normal. No force, and an overlap as deep as the region is large, so
         // that the run's overlap check reports it as the instability it is.

@@ -30,6 +30,20 @@ fn builder(dt: f64, g: Vec3) -> (SceneBuilder, u32, u32) {
     (b, m, s)
 }
 
+/// A builder with glass and one icosahedron shape (circumradius 5 mm): (builder, material,
+/// shape).
+fn ico_builder(dt: f64, rolling_friction: f64) -> (SceneBuilder, u32, u32) {
+    let mut b = SceneBuilder::new(Settings::new(dt));
+    let m = b.material("glass", 2500.0, E, 0.3);
+    b.default_interaction(Interaction {
+        restitution: 0.5,
+        friction: 0.3,
+        rolling_friction,
+    });
+    let ico = b.mesh_shape("ico", Arc::new(MeshShape::new(&icosphere(0, 0.005), 4.0)));
+    (b, m, ico)
+}
+
 fn messages(e: BuildErrors) -> String {
     e.0.iter().map(|e| format!("{}: {}\n", e.key, e.message)).collect()
 }
@@ -129,14 +143,7 @@ fn pack_ids_do_not_wrap_around() {
 
 #[test]
 fn rolling_friction_on_mesh_particles_is_reported() {
-    let mut b = SceneBuilder::new(Settings::new(1e-6));
-    let m = b.material("glass", 2500.0, E, 0.3);
-    b.default_interaction(Interaction {
-        restitution: 0.5,
-        friction: 0.3,
-        rolling_friction: 0.1,
-    });
-    let ico = b.mesh_shape("ico", Arc::new(MeshShape::new(&icosphere(0, 0.005), 4.0)));
+    let (mut b, m, ico) = ico_builder(1e-6, 0.1);
     b.particles("p", vec![ParticleSpec::new(1, ico, m, Vec3::ZERO)]);
     let built = b.build().unwrap();
     assert!(
@@ -273,14 +280,7 @@ fn energy_gained_from_nowhere_stops_the_run() {
 #[test]
 fn overlapping_mesh_particles_are_refused() {
     let scene = |gap: f64| {
-        let mut b = SceneBuilder::new(Settings::new(1e-6));
-        let m = b.material("glass", 2500.0, E, 0.3);
-        b.default_interaction(Interaction {
-            restitution: 0.5,
-            friction: 0.3,
-            rolling_friction: 0.0,
-        });
-        let ico = b.mesh_shape("ico", Arc::new(MeshShape::new(&icosphere(0, 0.005), 4.0)));
+        let (mut b, m, ico) = ico_builder(1e-6, 0.0);
         b.particles(
             "p",
             vec![
@@ -301,14 +301,7 @@ fn overlapping_mesh_particles_are_refused() {
 /// the body passed through the wall and the run ended "completed"; now the run stops.
 #[test]
 fn a_mesh_body_swallowed_by_a_wall_stops_the_run() {
-    let mut b = SceneBuilder::new(Settings::new(1e-5));
-    let m = b.material("glass", 2500.0, E, 0.3);
-    b.default_interaction(Interaction {
-        restitution: 0.5,
-        friction: 0.3,
-        rolling_friction: 0.0,
-    });
-    let ico = b.mesh_shape("ico", Arc::new(MeshShape::new(&icosphere(0, 0.005), 4.0)));
+    let (mut b, m, ico) = ico_builder(1e-5, 0.0);
     b.plane_wall("floor", Vec3::ZERO, Vec3::Y, m);
     // 5 mm above the floor at 3000 m/s: 3 cm per step, from clear to wholly behind the plane
     let start = Vec3::new(0.0, 0.0151, 0.0);

@@ -8,6 +8,7 @@ use std::f64::consts::PI;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use talus_core::mesh::mass::mass_properties;
+use talus_core::mesh::primitives::{cuboid, l_prism};
 use talus_core::shape::MeshShape;
 use talus_core::{Quat, Vec3};
 use talus_io::stl::{encode_stl_binary, read_mesh_file, FLOAT32_PRECISION};
@@ -18,27 +19,10 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
-/// A unit cube (side 1, centred), turned by `q` and moved by `t`.
+/// A unit cube (side 1, centred), turned by `q` and moved by `t`, as triangles.
 fn cube(q: Quat, t: Vec3) -> Vec<[Vec3; 3]> {
-    let c = |i: usize| {
-        q * Vec3::new(
-            (i & 1) as f64 - 0.5,
-            ((i >> 1) & 1) as f64 - 0.5,
-            ((i >> 2) & 1) as f64 - 0.5,
-        ) + t
-    };
-    let quads = [
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ];
-    quads
-        .iter()
-        .flat_map(|f| [[c(f[0]), c(f[1]), c(f[2])], [c(f[0]), c(f[2]), c(f[3])]])
-        .collect()
+    let m = cuboid(1.0, 1.0, 1.0).map(|v| q * (v - Vec3::splat(0.5)) + t);
+    (0..m.triangles.len()).map(|k| m.corners(k)).collect()
 }
 
 /// A UV sphere of radius r: `nu` segments, `nv` rings, quads split along one diagonal, fans at
@@ -216,18 +200,9 @@ fn a_dent_is_refused_with_its_depth_and_place() {
         "{why}"
     );
     // a float32 L-shaped prism, turned
-    let l2 = [(0.0, 0.0), (2.0, 0.0), (2.0, 1.0), (1.0, 1.0), (1.0, 2.0), (0.0, 2.0)];
     let q = Quat::from_axis_angle(Vec3::new(0.3, 1.0, 0.2).normalize(), 0.8);
-    let v = |i: usize, z: f64| q * Vec3::new(l2[i % 6].0, l2[i % 6].1, z);
-    let mut l = Vec::new();
-    for k in 1..5 {
-        l.push([v(0, 0.0), v(k + 1, 0.0), v(k, 0.0)]);
-        l.push([v(0, 1.0), v(k, 1.0), v(k + 1, 1.0)]);
-    }
-    for k in 0..6 {
-        l.push([v(k, 0.0), v(k + 1, 0.0), v(k + 1, 1.0)]);
-        l.push([v(k, 0.0), v(k + 1, 1.0), v(k, 1.0)]);
-    }
+    let lm = l_prism(1.0).map(|v| q * v);
+    let l: Vec<[Vec3; 3]> = (0..lm.triangles.len()).map(|t| lm.corners(t)).collect();
     let p = d.join("l.stl");
     write_binary(&p, &l);
     let s = shape(&p, 1.0);

@@ -539,36 +539,6 @@ fn unstable_run_exits_3_after_writing_what_it_had() {
     assert!(out.join("final.csv").exists());
 }
 
-/// An ASCII STL of the box [0,a]×[0,b]×[0,c], outward triangles; `drop` leaves out triangles.
-fn box_stl(a: f64, b: f64, c: f64, drop: &[usize], flip: bool) -> String {
-    let v = |k: usize| [a * (k & 1) as f64, b * ((k >> 1) & 1) as f64, c * ((k >> 2) & 1) as f64];
-    let quads = [
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ];
-    let mut out = String::from("solid box\n");
-    let mut n = 0;
-    for q in quads {
-        for t in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
-            let t = if flip { [t[0], t[2], t[1]] } else { t };
-            if !drop.contains(&n) {
-                out += "facet normal 0 0 0\nouter loop\n";
-                for k in t {
-                    let p = v(k);
-                    out += &format!("vertex {} {} {}\n", p[0], p[1], p[2]);
-                }
-                out += "endloop\nendfacet\n";
-            }
-            n += 1;
-        }
-    }
-    out + "endsolid box\n"
-}
-
 #[test]
 fn mass_prints_exact_properties_and_rejects_broken_meshes() {
     let d = tmp("mass");

@@ -809,49 +809,16 @@ fn rolling_friction_on_mesh_particles_is_not_ignored_silently() {
     );
 }
 
-/// Binary STL bytes (float32 corners) of a cube of side `a` turned by `angle` about (1, 2, 3).
+/// Binary STL bytes (float32 corners) of a cube of side `a` centred at the origin, its corner 7
+/// pushed in along the diagonal by `dent` (relative), turned by `angle` about (1, 2, 3).
 fn turned_cube_stl(a: f64, angle: f64, dent: f64) -> Vec<u8> {
-    let axis = [1.0f64, 2.0, 3.0].map(|x| x / 14f64.sqrt());
-    let (s, c) = angle.sin_cos();
-    let turn = |p: [f64; 3]| -> [f64; 3] {
-        // Rodrigues' rotation
-        let k = axis;
-        let dot = k[0] * p[0] + k[1] * p[1] + k[2] * p[2];
-        let cr = [
-            k[1] * p[2] - k[2] * p[1],
-            k[2] * p[0] - k[0] * p[2],
-            k[0] * p[1] - k[1] * p[0],
-        ];
-        [0, 1, 2].map(|i| p[i] * c + cr[i] * s + k[i] * dot * (1.0 - c))
-    };
-    let corner = |i: usize| {
-        let p = [i & 1, (i >> 1) & 1, (i >> 2) & 1].map(|b| (b as f64 - 0.5) * a);
-        // corner 7 pushed in along the diagonal by `dent` (relative to a)
-        let p = if i == 7 { p.map(|x| x * (1.0 - dent)) } else { p };
-        turn(p)
-    };
-    let quads = [
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ];
-    let mut out = vec![0u8; 80];
-    out.extend_from_slice(&12u32.to_le_bytes());
-    for q in quads {
-        for t in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
-            out.extend_from_slice(&[0u8; 12]);
-            for v in t {
-                for x in corner(v) {
-                    out.extend_from_slice(&(x as f32).to_le_bytes());
-                }
-            }
-            out.extend_from_slice(&[0u8; 2]);
-        }
-    }
-    out
+    use talus_core::{Quat, Vec3};
+    let turn = Quat::from_axis_angle(Vec3::new(1.0, 2.0, 3.0).normalize(), angle);
+    let mut m = talus_core::mesh::primitives::cuboid(a, a, a).map(|v| v - Vec3::splat(0.5 * a));
+    m.vertices[7] *= 1.0 - dent;
+    let m = m.map(|v| turn * v);
+    let tris: Vec<[Vec3; 3]> = (0..m.triangles.len()).map(|t| m.corners(t)).collect();
+    talus_io::stl::encode_stl_binary(&tris)
 }
 
 #[test]

@@ -482,28 +482,12 @@ mod tests {
     /// The L-shaped prism `[0,2]×[0,1]×[0,dz] ∪ [0,1]×[1,2]×[0,dz]`, scaled by `s` and shifted by
     /// `o`; returns the mesh and its two disjoint boxes.
     fn l_shape(o: Vec3, s: Real, dz: Real) -> (TriMesh, [(Vec3, Vec3); 2]) {
-        let outline = [(0.0, 0.0), (2.0, 0.0), (2.0, 1.0), (1.0, 1.0), (1.0, 2.0), (0.0, 2.0)]; // CCW
-        let mut vertices = Vec::new();
-        for z in [0.0, dz] {
-            for (x, y) in outline {
-                vertices.push(o + Vec3::new(x * s, y * s, z));
-            }
-        }
-        let mut triangles = Vec::new();
-        for f in 1..5u32 {
-            triangles.push([0, f + 1, f]); // bottom, seen from −z
-            triangles.push([6, 6 + f, 6 + f + 1]); // top
-        }
-        for i in 0..6u32 {
-            let j = (i + 1) % 6;
-            triangles.push([i, j, 6 + j]);
-            triangles.push([i, 6 + j, 6 + i]);
-        }
+        let mesh = crate::mesh::primitives::l_prism(dz).map(|v| o + Vec3::new(v.x * s, v.y * s, v.z));
         let boxes = [
             (o, o + Vec3::new(2.0 * s, s, dz)),
             (o + Vec3::new(0.0, s, 0.0), o + Vec3::new(s, 2.0 * s, dz)),
         ];
-        (TriMesh { vertices, triangles }, boxes)
+        (mesh, boxes)
     }
 
     /// Minimal STL reader (binary or ASCII) merging bit-identical vertices; test-only.

@@ -1,4 +1,4 @@
-//! Meshes built in code: an axis-aligned box and the icosphere (an icosahedron subdivided and
+//! Meshes built in code: an axis-aligned box, an L-shaped prism and the icosphere (an icosahedron subdivided and
 //! projected onto a sphere), closed and outward-oriented, for scenes built in Rust and for tests.
 
 use super::TriMesh;
@@ -29,6 +29,30 @@ pub fn cuboid(a: Real, b: Real, c: Real) -> TriMesh {
         .iter()
         .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
         .collect();
+    TriMesh { vertices, triangles }
+}
+
+/// The L-shaped prism [0, 2]×[0, 1]×[0, dz] ∪ [0, 1]×[1, 2]×[0, dz] (not convex: its inner
+/// edge x = y = 1 folds inward): 12 corners, the outline counter-clockwise at z = 0 (indices 0
+/// to 5) and at z = dz (6 to 11), 20 triangles, outward.
+pub fn l_prism(dz: Real) -> TriMesh {
+    let outline = [(0.0, 0.0), (2.0, 0.0), (2.0, 1.0), (1.0, 1.0), (1.0, 2.0), (0.0, 2.0)];
+    let mut vertices = Vec::new();
+    for z in [0.0, dz] {
+        for (x, y) in outline {
+            vertices.push(Vec3::new(x, y, z));
+        }
+    }
+    let mut triangles = Vec::new();
+    for f in 1..5u32 {
+        triangles.push([0, f + 1, f]); // bottom, seen from −z
+        triangles.push([6, 6 + f, 6 + f + 1]); // top
+    }
+    for i in 0..6u32 {
+        let j = (i + 1) % 6;
+        triangles.push([i, j, 6 + j]);
+        triangles.push([i, 6 + j, 6 + i]);
+    }
     TriMesh { vertices, triangles }
 }
 
@@ -98,6 +122,8 @@ mod tests {
     fn volumes_and_closure() {
         let b = mass_properties(&cuboid(1.0, 2.0, 3.0));
         assert!((b.volume - 6.0).abs() < 1e-12);
+        let l = mass_properties(&l_prism(0.5));
+        assert!((l.volume - 1.5).abs() < 1e-12);
         for k in 0..4 {
             let m = icosphere(k, 2.0);
             assert_eq!(m.triangles.len(), 20 * 4usize.pow(k));

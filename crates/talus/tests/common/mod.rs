@@ -45,25 +45,25 @@ pub fn summary(dir: &Path) -> serde_json::Value {
 
 /// An ASCII STL of the box [0,a]^3.
 pub fn cube_stl(a: f64) -> String {
-    let v = |k: usize| [a * (k & 1) as f64, a * ((k >> 1) & 1) as f64, a * ((k >> 2) & 1) as f64];
-    let quads = [
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ];
+    box_stl(a, a, a, &[], false)
+}
+
+/// An ASCII STL of the box [0,a]×[0,b]×[0,c] (`talus_core::mesh::primitives::cuboid`), outward
+/// triangles, or inward with `flip`; `drop` leaves out triangles by index.
+pub fn box_stl(a: f64, b: f64, c: f64, drop: &[usize], flip: bool) -> String {
+    let m = talus_core::mesh::primitives::cuboid(a, b, c);
     let mut out = String::from("solid box\n");
-    for q in quads {
-        for t in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
-            out += "facet normal 0 0 0\nouter loop\n";
-            for k in t {
-                let p = v(k);
-                out += &format!("vertex {} {} {}\n", p[0], p[1], p[2]);
-            }
-            out += "endloop\nendfacet\n";
+    for (n, t) in m.triangles.iter().enumerate() {
+        if drop.contains(&n) {
+            continue;
         }
+        let t = if flip { [t[0], t[2], t[1]] } else { *t };
+        out += "facet normal 0 0 0\nouter loop\n";
+        for k in t {
+            let p = m.vertices[k as usize];
+            out += &format!("vertex {} {} {}\n", p.x, p.y, p.z);
+        }
+        out += "endloop\nendfacet\n";
     }
     out + "endsolid box\n"
 }

@@ -70,18 +70,7 @@ fn subdivided_flat_faces_merge_and_collinear_corners_go() {
 
 #[test]
 fn l_shape_is_not_convex() {
-    let l2 = [(0.0, 0.0), (2.0, 0.0), (2.0, 1.0), (1.0, 1.0), (1.0, 2.0), (0.0, 2.0)];
-    let p = |i: usize, z: f64| Vec3::new(l2[i % 6].0, l2[i % 6].1, z);
-    let mut tris = Vec::new();
-    for k in 1..5 {
-        tris.push([p(0, 0.0), p(k + 1, 0.0), p(k, 0.0)]);
-        tris.push([p(0, 1.0), p(k, 1.0), p(k + 1, 1.0)]);
-    }
-    for k in 0..6 {
-        tris.push([p(k, 0.0), p(k + 1, 0.0), p(k + 1, 1.0)]);
-        tris.push([p(k, 0.0), p(k + 1, 1.0), p(k, 1.0)]);
-    }
-    let (m, _) = repair::build(&tris).unwrap();
+    let m = crate::mesh::primitives::l_prism(1.0);
     let err = ConvexPolyhedron::from_mesh(&m).unwrap_err();
     assert!(err.contains("not convex"), "{err}");
     assert!(!ConvexPolyhedron::is_convex(&m));

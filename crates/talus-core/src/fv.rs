@@ -143,19 +143,23 @@ impl PolyMesh {
 
     /// The solid fraction of a convex body posed by (`q`, `t`) (a body-frame point p lands at
     /// q p + t) in each of `cells` it reaches, with the solid's volume and centroid; cells it
-    /// misses are left out. `scratch`: the clipper's working space.
+    /// misses are left out. `scratch`: the clipper's working space. `Err` names a cell index
+    /// beyond the mesh.
     pub fn solid_fractions(
         &self,
         body: &ConvexPolyhedron,
         (q, t): (Quat, Vec3),
         cells: impl IntoIterator<Item = u32>,
         scratch: &mut ClipScratch,
-    ) -> Vec<CellFraction> {
+    ) -> Result<Vec<CellFraction>, String> {
         let inv = q.inverse();
         let centre = q * body.centre + t;
         let r = body.bounding_radius;
         let mut out = Vec::new();
         for cell in cells {
+            if cell as usize >= self.n_cells() {
+                return Err(format!("cell {cell} is beyond the mesh's {} cells", self.n_cells()));
+            }
             let (mut cell_volume, mut solid, mut moment) = (0.0, 0.0, Vec3::ZERO);
             self.tets(cell as usize, |a, b, p, qv| {
                 let v = tet_volume(a, b, p, qv);
@@ -208,7 +212,7 @@ impl PolyMesh {
                 });
             }
         }
-        out
+        Ok(out)
     }
 }
 
@@ -326,7 +330,9 @@ mod tests {
             let axis = Vec3::new(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5).normalize();
             let q = Quat::from_axis_angle(axis, 6.0 * rng.uniform());
             let t = Vec3::new(0.3, 0.3, 0.3) + 0.4 * Vec3::new(rng.uniform(), rng.uniform(), rng.uniform());
-            let fr = mesh.solid_fractions(&body, (q, t), 0..mesh.n_cells() as u32, sc);
+            let fr = mesh
+                .solid_fractions(&body, (q, t), 0..mesh.n_cells() as u32, sc)
+                .unwrap();
             let solid: Real = fr.iter().map(|c| c.volume).sum();
             assert!(
                 (solid / mp.volume - 1.0).abs() < 1e-12,
@@ -364,7 +370,7 @@ mod tests {
         let mut reps = 0;
         let mut fr = Vec::new();
         while start.elapsed().as_secs_f64() < 2.0 {
-            fr = mesh.solid_fractions(&body, pose, 0..mesh.n_cells() as u32, sc);
+            fr = mesh.solid_fractions(&body, pose, 0..mesh.n_cells() as u32, sc).unwrap();
             reps += 1;
         }
         let s = start.elapsed().as_secs_f64() / reps as Real;
@@ -382,6 +388,15 @@ mod tests {
 
     #[test]
     fn bad_lists_are_refused() {
+        let mesh = hex_mesh(2, 0.0, 1);
+        let body = ConvexPolyhedron::from_mesh(&icosphere(0, 0.2)).unwrap();
+        let err = mesh.solid_fractions(
+            &body,
+            (Quat::IDENTITY, Vec3::splat(0.5)),
+            [3, 8],
+            &mut ClipScratch::default(),
+        );
+        assert!(err.unwrap_err().contains("cell 8"));
         let p = vec![Vec3::ZERO, Vec3::X, Vec3::Y];
         assert!(PolyMesh::new(p.clone(), vec![vec![0, 1]], vec![0], vec![]).is_err());
         assert!(PolyMesh::new(p.clone(), vec![vec![0, 1, 5]], vec![0], vec![]).is_err());

@@ -73,7 +73,7 @@ pub struct SurfaceMesh {
 }
 
 impl SurfaceMesh {
-    /// Prepares `mesh` (open or closed; degenerate triangles are the caller's to remove) with
+    /// Prepares `mesh` (open or closed; triangles without area never touch) with
     /// coplanarity `curvature` (cosine) and classification `precision` [m].
     pub fn new(mesh: &TriMesh, curvature: Real, precision: Real) -> Self {
         let nt = mesh.triangles.len();
@@ -128,6 +128,9 @@ impl SurfaceMesh {
     pub fn nearest(&self, t: usize, x: Vec3) -> Option<(Feature, Vec3)> {
         let [a, b, c] = self.tris[t].map(|i| self.nodes[i as usize]);
         let n = self.normal[t];
+        if n == Vec3::ZERO {
+            return None; // a triangle without area has no face to touch
+        }
         // barycentric coordinates of the projection of x
         let (e0, e1, q) = (b - a, c - a, x - a);
         let (d00, d01, d11) = (e0.dot(e0), e0.dot(e1), e1.dot(e1));
@@ -283,6 +286,12 @@ mod tests {
         assert!(matches!(c[0].feature, Feature::Corner(_)));
         // out of reach
         assert!(contacts(&m, Vec3::new(0.0, 0.0, 0.11), r).is_empty());
+        // a zero-area triangle touches nothing (it used to report the sphere's centre)
+        let mut sq = square();
+        sq.vertices.push(Vec3::new(0.0, 0.0, 0.0));
+        sq.triangles.push([4, 4, 4]);
+        let m = SurfaceMesh::new(&sq, CURVATURE, PRECISION);
+        assert!(contacts(&m, Vec3::new(0.0, 0.0, 0.05), r).iter().all(|c| c.tri != 2));
     }
 
     #[test]

@@ -14,8 +14,10 @@
 pub mod analysis;
 pub mod builder;
 pub mod contact;
+pub mod dist;
 pub mod fv;
 pub mod geometry;
+pub mod insert;
 pub mod integrate;
 pub mod material;
 pub mod math;

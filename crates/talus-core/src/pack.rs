@@ -71,12 +71,43 @@ pub fn pack(
     existing: &[(Vec3, Real)],
     walls: &[Wall],
 ) -> Result<Vec<Vec3>, PackError> {
+    let volume = count as Real * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
+    place(region, count, &|_| radius, radius, volume, seed, existing, walls)
+}
+
+/// Places spheres of the radii `radii`, in that order (a size distribution's draws), with the
+/// rules of [`pack`]; one radius for all gives [`pack`]'s positions.
+pub fn pack_sized(
+    region: &Region,
+    radii: &[Real],
+    seed: u64,
+    existing: &[(Vec3, Real)],
+    walls: &[Wall],
+) -> Result<Vec<Vec3>, PackError> {
+    let rmax = radii.iter().copied().fold(0.0, Real::max);
+    let volume = radii.iter().map(|r| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3)).sum();
+    place(region, radii.len(), &|k| radii[k], rmax, volume, seed, existing, walls)
+}
+
+/// Random sequential addition of `count` spheres, the k-th of radius `radius_of(k)` (at most
+/// `rmax`; `volume` in all).
+#[allow(clippy::too_many_arguments)]
+fn place(
+    region: &Region,
+    count: usize,
+    radius_of: &dyn Fn(usize) -> Real,
+    rmax_new: Real,
+    volume_asked: Real,
+    seed: u64,
+    existing: &[(Vec3, Real)],
+    walls: &[Wall],
+) -> Result<Vec<Vec3>, PackError> {
     let fail = |placed, reason: String| PackError {
         placed,
         requested: count,
         reason,
     };
-    let rmax = existing.iter().map(|e| e.1).fold(radius, Real::max);
+    let rmax = existing.iter().map(|e| e.1).fold(rmax_new, Real::max);
     let cell = 2.0 * rmax;
     let key = |p: Vec3| {
         let c = (p / cell).floor();
@@ -86,18 +117,22 @@ pub fn pack(
     for &(c, r) in existing {
         grid.entry(key(c)).or_default().push((c, r));
     }
-    let sample = sampler(region, radius).map_err(|r| fail(0, r))?;
+    let mut radius = if count > 0 { radius_of(0) } else { rmax_new };
+    let mut sample = sampler(region, rmax_new)
+        .and_then(|_| sampler(region, radius))
+        .map_err(|r| fail(0, r))?;
     // random sequential addition jams near a solid fraction of 0.38: a count far beyond that
     // cannot be placed, and is refused before anything is allocated for it
     let volume = region.volume();
-    let asked = count as Real * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3) / volume;
+    let asked = volume_asked / volume;
     if asked.is_nan() || asked > MAX_PACK_FRACTION {
         return Err(fail(
             0,
             format!(
-                "{count} particles of diameter {} would fill {:.3} of the region's volume {volume:.3e} m3; \
+                "{count} particles of diameter {}{} would fill {:.3} of the region's volume {volume:.3e} m3; \
                  random placement jams near 0.38",
-                2.0 * radius,
+                if radius == rmax_new { "" } else { "up to " },
+                2.0 * rmax_new,
                 asked
             ),
         ));
@@ -108,10 +143,11 @@ pub fn pack(
     // solid fraction of 0.38)
     let max_tries = 200_000u64;
     let mut tries = 0u64;
+    let mut placed_volume = 0.0;
     while out.len() < count {
         tries += 1;
         if tries > max_tries {
-            let frac = out.len() as Real * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3) / region.volume();
+            let frac = placed_volume / region.volume();
             return Err(fail(
                 out.len(),
                 format!(
@@ -144,7 +180,15 @@ pub fn pack(
         if free {
             grid.entry((kx, ky, kz)).or_default().push((c, radius));
             out.push(c);
+            placed_volume += 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
             tries = 0;
+            if out.len() < count {
+                let next = radius_of(out.len());
+                if next != radius {
+                    radius = next;
+                    sample = sampler(region, radius).map_err(|r| fail(out.len(), r))?;
+                }
+            }
         }
     }
     Ok(out)

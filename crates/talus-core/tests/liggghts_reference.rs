@@ -211,6 +211,10 @@ fn sphere_rolling_and_sliding_on_a_tilted_plane() {
 }
 
 fn oblique_wall(tag: &str, ang: f64, w0: f64, limit_force: bool) -> (Vec<String>, Vec<f64>, Vec<f64>) {
+    oblique_on(tag, ang, w0, limit_force, Wall::plane(Vec3::ZERO, Vec3::Y, 1))
+}
+
+fn oblique_on(tag: &str, ang: f64, w0: f64, limit_force: bool, wall: Wall) -> (Vec<String>, Vec<f64>, Vec<f64>) {
     // wall_oblique.liggghts: sphere d 0.01, rho 2500, Y 4.8e10, nu 0.23 on a plane of Y 7e10, nu 0.3;
     // e 0.7, mu 0.3, dt 1e-7, 1 m/s at `ang` degrees from the normal, spin w0 about z
     let mats = vec![
@@ -236,15 +240,7 @@ fn oblique_wall(tag: &str, ang: f64, w0: f64, limit_force: bool) -> (Vec<String>
         limit_force,
         ..Default::default()
     };
-    let mut s = sim(
-        1e-7,
-        Vec3::ZERO,
-        mats,
-        coeff,
-        &parts,
-        vec![Wall::plane(Vec3::ZERO, Vec3::Y, 1)],
-        opt,
-    );
+    let mut s = sim(1e-7, Vec3::ZERO, mats, coeff, &parts, vec![wall], opt);
     compare(tag, &mut s, &format!("oblique/{tag}.txt"), |s| {
         let p = &s.particles();
         vec![
@@ -258,6 +254,67 @@ fn oblique_wall(tag: &str, ang: f64, w0: f64, limit_force: bool) -> (Vec<String>
             p.torque[0].z,
         ]
     })
+}
+
+#[test]
+fn sphere_on_a_two_triangle_mesh_wall() {
+    // mesh_oblique.liggghts: the a30 case against plane.stl, the square |x|, |z| <= 0.05 at
+    // y = 0 split along a diagonal (normal +y), instead of the primitive plane
+    let mesh = talus_core::mesh::TriMesh {
+        vertices: vec![
+            Vec3::new(-0.05, 0.0, -0.05),
+            Vec3::new(-0.05, 0.0, 0.05),
+            Vec3::new(0.05, 0.0, 0.05),
+            Vec3::new(0.05, 0.0, -0.05),
+        ],
+        triangles: vec![[0, 1, 2], [0, 2, 3]],
+    };
+    let wall = Wall::mesh(&mesh, talus_core::geometry::sphere_trimesh::CURVATURE, 1);
+    let (cols, rel, _) = oblique_on("mesh_a30", 30.0, 0.0, false, wall);
+    assert_all_below("mesh_a30", &cols, &rel, ROUNDOFF);
+}
+
+#[test]
+fn sphere_on_an_edge_and_a_corner_of_a_box_mesh() {
+    // edges/edges.liggghts: d 0.006, rho 2500, Y 4.8e10, nu 0.23 against box.stl (the cube
+    // [0, 0.02]^3, triangles as primitives::cuboid) of Y 7e10, nu 0.3; e 0.7, mu 0.3, dt 1e-7
+    let mats = vec![
+        material("sphere", 4.8e10, 0.23, 2500.0),
+        material("wall", 7e10, 0.30, 2500.0),
+    ];
+    let coeff = Interaction {
+        restitution: 0.7,
+        friction: 0.3,
+        rolling_friction: 0.0,
+    };
+    let cube = talus_core::mesh::primitives::cuboid(0.02, 0.02, 0.02);
+    for (tag, x0, v0, w0) in [
+        ("edge", [0.0217, 0.0227, 0.01], [-0.5, -0.8, 0.3], [0.0, 0.0, 50.0]),
+        (
+            "corner",
+            [0.0218, 0.0219, 0.0217],
+            [-0.4, -0.7, -0.5],
+            [20.0, 0.0, 100.0],
+        ),
+    ] {
+        let wall = Wall::mesh(&cube, talus_core::geometry::sphere_trimesh::CURVATURE, 1);
+        let parts = [sphere(1, x0, v0, w0, 0.006, 2500.0, 0)];
+        let mut s = sim(
+            1e-7,
+            Vec3::ZERO,
+            mats.clone(),
+            coeff,
+            &parts,
+            vec![wall],
+            ContactOptions::default(),
+        );
+        let (cols, rel, _) = compare(tag, &mut s, &format!("edges/{tag}.txt"), |s| {
+            let p = &s.particles();
+            let [x, v, w, f] = [p.pos[0], p.vel[0], p.omega[0], p.force[0]];
+            vec![x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z, f.x, f.y, f.z]
+        });
+        assert_all_below(tag, &cols, &rel, ROUNDOFF);
+    }
 }
 
 #[test]

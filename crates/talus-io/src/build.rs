@@ -5,7 +5,7 @@
 
 use crate::csv;
 use crate::error::{InputError, InputErrors};
-use crate::scene::{GroupSec, LoadedScene, RegionSec, ShapeSec, WallSec};
+use crate::scene::{GroupSec, LoadedScene, MotionSec, RegionSec, ShapeSec, ShapeSel, WallSec};
 use std::collections::HashSet;
 use std::path::Path;
 use std::sync::Arc;
@@ -35,6 +35,8 @@ pub struct Built {
     pub rayleigh_time: f64,
     /// The neighbour skin used [m].
     pub skin: f64,
+    /// The stream groups' names, in the simulation's stream order.
+    pub stream_names: Vec<String>,
 }
 
 fn v3(a: [f64; 3]) -> Vec3 {
@@ -82,8 +84,16 @@ pub fn build(ls: &LoadedScene) -> Result<Built, InputErrors> {
     if !errs.is_empty() {
         return Err(InputErrors(errs));
     }
+    let mut stream_names: Vec<String> = s
+        .particles
+        .iter()
+        .filter(|(_, g)| matches!(g, GroupSec::Stream { .. }))
+        .map(|(n, _)| n.clone())
+        .collect();
+    stream_names.sort_by_key(|n| ls.order.iter().position(|o| *o == format!("particles.{n}")));
     Ok(Built {
         sim: built.sim,
+        stream_names,
         shape_names,
         nsteps,
         warnings,
@@ -264,37 +274,192 @@ fn shapes(ls: &LoadedScene, b: &mut SceneBuilder, errs: &mut Vec<InputError>) {
 
 /// `[walls]`.
 fn walls(ls: &LoadedScene, b: &mut SceneBuilder, errs: &mut Vec<InputError>) {
-    let f: &Path = &ls.path;
     for (name, w) in &ls.scene.walls {
         match w {
             WallSec::Plane {
                 point,
                 normal,
                 material,
-            } => match b.material_index(material) {
-                Some(m) => b.plane_wall(name, v3(*point), v3(*normal), m),
-                None => {
-                    let (p, n) = (v3(*point), v3(*normal));
-                    if !(p.is_finite() && n.is_finite() && n.length() > 0.0) {
-                        b.plane_wall(name, p, n, 0);
+                motion,
+            } => {
+                if plane_wall(ls, b, errs, name, *point, *normal, material) {
+                    if let Some(m) = motion {
+                        wall_motion(ls, b, errs, name, m);
                     }
-                    errs.push(InputError::new(
-                        f,
-                        format!("walls.{name}.material"),
-                        format!("unknown material '{material}'"),
-                        format!(
-                            "define [materials.{material}] or use one of: {}",
-                            list(&b.material_names())
-                        ),
-                    ));
                 }
+            }
+            WallSec::Mesh {
+                file,
+                scale,
+                material,
+                curvature,
+                motion,
+            } => {
+                if mesh_wall(ls, b, errs, name, file, *scale, material, *curvature) {
+                    if let Some(m) = motion {
+                        wall_motion(ls, b, errs, name, m);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// One `kind = "plane"` wall; whether it was added.
+fn plane_wall(
+    ls: &LoadedScene,
+    b: &mut SceneBuilder,
+    errs: &mut Vec<InputError>,
+    name: &str,
+    point: [f64; 3],
+    normal: [f64; 3],
+    material: &str,
+) -> bool {
+    let (p, n) = (v3(point), v3(normal));
+    match b.material_index(material) {
+        Some(m) => {
+            let before = b.wall_count();
+            b.plane_wall(name, p, n, m);
+            b.wall_count() > before
+        }
+        None => {
+            if !(p.is_finite() && n.is_finite() && n.length() > 0.0) {
+                b.plane_wall(name, p, n, 0);
+            }
+            errs.push(InputError::new(
+                &ls.path,
+                format!("walls.{name}.material"),
+                format!("unknown material '{material}'"),
+                format!(
+                    "define [materials.{material}] or use one of: {}",
+                    list(&b.material_names())
+                ),
+            ));
+            false
+        }
+    }
+}
+
+/// A wall's `motion` table.
+fn wall_motion(ls: &LoadedScene, b: &mut SceneBuilder, errs: &mut Vec<InputError>, name: &str, m: &MotionSec) {
+    use talus_core::wall::{Motion, WallMotion};
+    let key = format!("walls.{name}.motion");
+    let bad = |why: String, fix: &str| InputError::new(&ls.path, &key, why, fix);
+    let unit = |v: [f64; 3], what: &str| {
+        let v = v3(v);
+        if v.is_finite() && v.length() > 0.0 {
+            Ok(v.normalize())
+        } else {
+            Err(bad(
+                format!("the {what} {v} must be finite and non-zero"),
+                "e.g. [0.0, 0.0, 1.0]",
+            ))
+        }
+    };
+    let kinds = [m.velocity.is_some(), m.rotate.is_some(), m.oscillate.is_some()];
+    let motion = match (kinds.iter().filter(|k| **k).count(), &m.velocity, &m.rotate, &m.oscillate) {
+        (1, Some(v), _, _) => Ok(Motion::Translate { velocity: v3(*v) }),
+        (1, _, Some(r), _) => {
+            let omega = match (r.omega, r.period) {
+                (Some(w), None) => Ok(w),
+                (None, Some(t)) if t != 0.0 && t.is_finite() => Ok(std::f64::consts::TAU / t),
+                (None, Some(t)) => Err(bad(format!("period {t} must be finite and non-zero"), "e.g. period = 2.0 (s per turn)")),
+                _ => Err(bad("give the rotation either omega (rad/s) or period (s)".into(), "e.g. rotate = { origin = [0.0, 0.0, 0.0], axis = [0.0, 0.0, 1.0], period = 2.0 }")),
+            };
+            omega.and_then(|omega| {
+                Ok(Motion::Rotate {
+                    origin: v3(r.origin),
+                    axis: unit(r.axis, "axis")?,
+                    omega,
+                })
+            })
+        }
+        (1, _, _, Some(o)) => unit(o.direction, "direction").map(|direction| Motion::Oscillate {
+            direction,
+            amplitude: o.amplitude,
+            frequency: o.frequency,
+        }),
+        _ => Err(bad(
+            "a motion is one of velocity, rotate or oscillate".into(),
+            "e.g. motion = { velocity = [0.1, 0.0, 0.0] }, or { rotate = { origin = [..], axis = [..], period = T } }, or { oscillate = { direction = [..], amplitude = A, frequency = F } }",
+        )),
+    };
+    match motion {
+        Ok(motion) => b.wall_motion(
+            name,
+            WallMotion {
+                motion,
+                start: m.start.unwrap_or(0.0),
+                stop: m.stop.unwrap_or(f64::INFINITY),
             },
-            WallSec::Mesh { .. } => errs.push(InputError::new(
+        ),
+        Err(e) => errs.push(e),
+    }
+}
+
+/// One `kind = "mesh"` wall.
+#[allow(clippy::too_many_arguments)]
+fn mesh_wall(
+    ls: &LoadedScene,
+    b: &mut SceneBuilder,
+    errs: &mut Vec<InputError>,
+    name: &str,
+    file: &Path,
+    scale: f64,
+    material: &str,
+    curvature: Option<f64>,
+) -> bool {
+    let f: &Path = &ls.path;
+    let key = |k: &str| format!("walls.{name}.{k}");
+    let m = b.material_index(material);
+    if m.is_none() {
+        errs.push(InputError::new(
+            f,
+            key("material"),
+            format!("unknown material '{material}'"),
+            format!(
+                "define [materials.{material}] or use one of: {}",
+                list(&b.material_names())
+            ),
+        ));
+    }
+    let cosine = match curvature {
+        None => talus_core::geometry::sphere_trimesh::CURVATURE,
+        Some(a) if a.is_finite() && a > 0.0 && a < 90.0 => a.to_radians().cos(),
+        Some(a) => {
+            errs.push(InputError::new(
                 f,
-                format!("walls.{name}.kind"),
-                "STL mesh walls are not supported by this version of Talus yet",
-                "use kind = \"plane\" walls for now",
-            )),
+                key("curvature"),
+                format!("curvature {a} must be an angle in degrees between 0 and 90"),
+                "leave it out for LIGGGHTS's default, 0.2563 degrees",
+            ));
+            return false;
+        }
+    };
+    if !(scale > 0.0 && scale.is_finite()) {
+        errs.push(InputError::new(
+            f,
+            key("scale"),
+            format!("scale {scale} must be positive"),
+            "e.g. scale = 0.001 for a file in mm",
+        ));
+        return false;
+    }
+    let path = ls.resolve(file);
+    match crate::stl::read_wall_mesh(&path, scale, &key("scale")) {
+        Ok((mesh, warnings)) => {
+            for w in warnings {
+                b.warn(format!("wall '{name}' ({}): {w}", path.display()));
+            }
+            let before = b.wall_count();
+            if let Some(m) = m {
+                b.mesh_wall(name, &mesh, cosine, m);
+            }
+            b.wall_count() > before
+        }
+        Err(e) => {
+            errs.push(e);
+            false
         }
     }
 }
@@ -334,7 +499,8 @@ fn group_refs(
     Some((si?, mi?))
 }
 
-/// `[particles]`: file groups first (their ids are given), then packs, each in file order.
+/// `[particles]`: file groups first (their ids are given), then packs and streams, each in file
+/// order.
 fn particles(ls: &LoadedScene, b: &mut SceneBuilder, errs: &mut Vec<InputError>) {
     let s = &ls.scene;
     let mut names: Vec<&String> = s.particles.keys().collect();
@@ -369,17 +535,33 @@ fn particles(ls: &LoadedScene, b: &mut SceneBuilder, errs: &mut Vec<InputError>)
         }
     }
     for &g in &names {
+        if let GroupSec::Stream { .. } = &s.particles[g] {
+            crate::build_insert::stream(ls, b, g, &s.particles[g], errs);
+        }
         if let GroupSec::Pack {
             region,
             count,
             shape,
+            diameter,
             material,
             seed,
             velocity,
             random_orientation,
         } = &s.particles[g]
         {
-            let Some((si, mi)) = group_refs(ls, b, g, shape, material, errs) else {
+            // a mixture or a size distribution: each particle drawn; else one shape as before
+            let first: String;
+            let (draw, name) = match (shape, diameter) {
+                (ShapeSel::Name(n), None) => (None, n.as_str()),
+                _ => {
+                    let Some(d) = crate::build_insert::draw(ls, b, g, shape, diameter.as_ref(), errs) else {
+                        continue;
+                    };
+                    first = b.shape_names()[d.shapes[0].0 as usize].clone();
+                    (Some(d), first.as_str())
+                }
+            };
+            let Some((si, mi)) = group_refs(ls, b, g, name, material, errs) else {
                 continue;
             };
             let region = match region {
@@ -399,18 +581,19 @@ fn particles(ls: &LoadedScene, b: &mut SceneBuilder, errs: &mut Vec<InputError>)
                     height: *height,
                 },
             };
-            b.pack(
-                g,
-                PackSpec {
-                    region,
-                    count: *count,
-                    shape: si,
-                    material: mi,
-                    seed: *seed,
-                    velocity: v3(*velocity),
-                    random_orientation: *random_orientation,
-                },
-            );
+            let spec = PackSpec {
+                region,
+                count: *count,
+                shape: si,
+                material: mi,
+                seed: *seed,
+                velocity: v3(*velocity),
+                random_orientation: *random_orientation,
+            };
+            match draw {
+                None => b.pack(g, spec),
+                Some(d) => b.pack_drawn(g, spec, d),
+            }
         }
     }
 }
@@ -496,13 +679,15 @@ fn output(ls: &LoadedScene, errs: &mut Vec<InputError>) {
             ));
         }
     }
-    if o.checkpoint_every.is_some() {
-        errs.push(InputError::new(
-            f,
-            "output.checkpoint_every",
-            "checkpoints are not supported by this version of Talus yet",
-            "remove checkpoint_every",
-        ));
+    if let Some(ev) = o.checkpoint_every {
+        if !(ev > 0.0 && ev.is_finite()) {
+            errs.push(InputError::new(
+                f,
+                "output.checkpoint_every",
+                format!("checkpoint interval {ev} must be positive"),
+                "give the interval in seconds of simulated time, or leave checkpoint_every out",
+            ));
+        }
     }
     if o.trace.as_ref().is_some_and(|t| t.every_steps == 0) {
         errs.push(InputError::new(

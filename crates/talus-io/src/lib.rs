@@ -3,13 +3,17 @@
 #![warn(missing_docs)]
 
 pub mod build;
+mod build_insert;
+pub mod checkpoint;
 pub mod csv;
 pub mod error;
 pub mod intersect;
 pub mod output;
 pub mod rundir;
 pub mod scene;
+pub mod scene_insert;
 pub mod state;
 pub mod stl;
 pub mod text;
 pub mod vtk;
+pub mod vtk_read;

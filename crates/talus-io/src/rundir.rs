@@ -11,7 +11,9 @@
 //!   Talus does not overwrite files it did not write.
 //! * A run whose output would write over one of its inputs (the scene file, a particle CSV,
 //!   an STL file: e.g. `--out .` next to `scene.toml`, or `--out stage1` reading
-//!   `stage1/final.csv`) is refused. Paths are compared after resolving symbolic links, `.`
+//!   `stage1/final.csv`) is refused.
+//! * A run resumed from a checkpoint in the directory's own `checkpoints/` continues it
+//!   ([`prepare_continue`]): only the files written after the checkpoint are removed. Paths are compared after resolving symbolic links, `.`
 //!   and `..` (and, on Unix, by device and inode, which also catches hard links).
 
 use crate::error::InputError;
@@ -21,7 +23,7 @@ use std::path::{Component, Path, PathBuf};
 pub const MARKER: &str = ".talus-run";
 
 /// Files a run writes at the top of its directory (`*.tmp`: written, then renamed into place).
-pub const RUN_FILES: [&str; 8] = [
+pub const RUN_FILES: [&str; 9] = [
     MARKER,
     "summary.json",
     "summary.json.tmp",
@@ -29,10 +31,11 @@ pub const RUN_FILES: [&str; 8] = [
     "final.csv.tmp",
     "stats.csv",
     "trace.csv",
+    "walls.csv",
     "scene.toml",
 ];
 
-/// Directories a run writes: `vtk/` (the VTK series) and `checkpoints/` (planned).
+/// Directories a run writes: `vtk/` (the VTK series) and `checkpoints/`.
 pub const RUN_DIRS: [&str; 2] = ["vtk", "checkpoints"];
 
 /// An output directory made ready for a run.
@@ -56,6 +59,7 @@ fn is_run_subfile(dir: &str, name: &str) -> bool {
                 || base == "walls.vtp"
                 || numbered_in(base, "particles_", ".vtu")
                 || numbered_in(base, "bodies_", ".vtp")
+                || numbered_in(base, "walls_", ".vtp")
         }
         "checkpoints" => numbered_in(base, "step-", ".ckpt"),
         _ => false,
@@ -170,7 +174,138 @@ fn written_paths(dir: &Path) -> Vec<PathBuf> {
 /// the files of a previous run, creates the directory and writes the marker. `option` names
 /// where the directory came from in messages (`--out` or `output.dir`).
 pub fn prepare(dir: &Path, inputs: &[PathBuf], option: &str) -> Result<Prepared, InputError> {
-    let fix = format!("choose another {option} directory (a run writes final.csv, summary.json, stats.csv, trace.csv, scene.toml and vtk/ there)");
+    let fix = fix_for(option);
+    check_inputs(dir, inputs, option)?;
+    let mut prepared = Prepared {
+        dir: dir.to_path_buf(),
+        cleared: Vec::new(),
+        kept: Vec::new(),
+    };
+    if dir.is_dir() {
+        let entries = run_entries(dir);
+        if !entries.is_empty() {
+            if !is_run_dir(dir) {
+                let names: Vec<&str> = entries.iter().map(|(n, _)| n.as_str()).take(8).collect();
+                return Err(InputError::new(
+                    dir,
+                    "",
+                    format!(
+                        "not a Talus run directory (no {MARKER} and no summary.json from Talus), but it holds {}{} that a run would overwrite",
+                        names.join(", "),
+                        if entries.len() > names.len() { ", ..." } else { "" }
+                    ),
+                    format!("{fix}, or move those files away"),
+                ));
+            }
+            check_not_running(dir, &fix)?;
+            for (name, p) in &entries {
+                remove(p, &fix)?;
+                if name != MARKER {
+                    prepared.cleared.push(name.clone());
+                }
+            }
+            for d in RUN_DIRS {
+                let p = dir.join(d);
+                if p.is_dir() && std::fs::remove_dir(&p).is_err() {
+                    let left: Vec<String> = std::fs::read_dir(&p)
+                        .into_iter()
+                        .flatten()
+                        .flatten()
+                        .map(|e| format!("{d}/{}", e.file_name().to_string_lossy()))
+                        .collect();
+                    prepared.kept.extend(left);
+                }
+            }
+        }
+    }
+    std::fs::create_dir_all(dir).map_err(|e| io_refusal(dir, &e, &fix))?;
+    write_marker(dir, &fix)?;
+    Ok(prepared)
+}
+
+/// Makes the run directory `dir`, which holds the run that wrote `checkpoint` (in its
+/// `checkpoints/`, at `step`, with `snapshots` VTK snapshots written), ready to continue that
+/// run: the files written after the checkpoint are removed (later checkpoints, VTK snapshots
+/// from index `snapshots` on, `final.csv`), the rest stays for the continued run to extend.
+/// The checks of [`prepare`] apply: inputs are never written over, a directory that another
+/// run writes now is refused.
+pub fn prepare_continue(
+    dir: &Path,
+    inputs: &[PathBuf],
+    option: &str,
+    checkpoint: &Path,
+    step: u64,
+    snapshots: u64,
+) -> Result<Prepared, InputError> {
+    let fix = fix_for(option);
+    check_inputs(dir, inputs, option)?;
+    if !is_run_dir(dir) {
+        return Err(InputError::new(
+            dir,
+            "",
+            format!("not a Talus run directory (no {MARKER} and no summary.json from Talus)"),
+            format!("{fix}: the resumed run then writes the files from the checkpoint on"),
+        ));
+    }
+    check_not_running(dir, &fix)?;
+    let index = |name: &str, prefix: &str, ext: &str| -> Option<u64> {
+        name.strip_prefix(prefix)?.strip_suffix(ext)?.parse().ok()
+    };
+    let mut prepared = Prepared {
+        dir: dir.to_path_buf(),
+        cleared: Vec::new(),
+        kept: Vec::new(),
+    };
+    for (name, p) in run_entries(dir) {
+        let after = match name.split_once('/') {
+            Some(("checkpoints", f)) => f.ends_with(".tmp") || index(f, "step-", ".ckpt").is_some_and(|k| k > step),
+            Some(("vtk", f)) => {
+                f.ends_with(".tmp")
+                    || index(f, "particles_", ".vtu")
+                        .or(index(f, "bodies_", ".vtp"))
+                        .or(index(f, "walls_", ".vtp"))
+                        .is_some_and(|k| k >= snapshots)
+            }
+            _ => ["final.csv", "final.csv.tmp", "summary.json.tmp"].contains(&name.as_str()),
+        };
+        if after && !same_file(&p, checkpoint) {
+            remove(&p, &fix)?;
+            prepared.cleared.push(name);
+        }
+    }
+    write_marker(dir, &fix)?;
+    Ok(prepared)
+}
+
+fn fix_for(option: &str) -> String {
+    format!("choose another {option} directory (a run writes final.csv, summary.json, stats.csv, trace.csv, scene.toml and vtk/ there)")
+}
+
+fn remove(p: &Path, fix: &str) -> Result<(), InputError> {
+    let meta = p.symlink_metadata().map_err(|e| io_refusal(p, &e, fix))?;
+    let r = if meta.is_dir() {
+        std::fs::remove_dir_all(p)
+    } else {
+        std::fs::remove_file(p)
+    };
+    r.map_err(|e| io_refusal(p, &e, fix))
+}
+
+fn check_not_running(dir: &Path, fix: &str) -> Result<(), InputError> {
+    match running_talus(dir) {
+        Some(pid) => Err(InputError::new(
+            dir,
+            "",
+            format!("another talus run (process {pid}) is writing to this directory now"),
+            format!("wait for it to finish (or stop it with Ctrl-C or kill -INT {pid}), or {fix}"),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// Refuses a directory that is a file, or where the run would write over one of `inputs`.
+fn check_inputs(dir: &Path, inputs: &[PathBuf], option: &str) -> Result<(), InputError> {
+    let fix = fix_for(option);
     let refuse = |msg: String| Err(InputError::new(dir, "", msg, fix.clone()));
     if dir.exists() && !dir.is_dir() {
         return refuse(format!("the {option} path is a file, not a directory"));
@@ -193,62 +328,11 @@ pub fn prepare(dir: &Path, inputs: &[PathBuf], option: &str) -> Result<Prepared,
             }
         }
     }
-    let mut prepared = Prepared {
-        dir: dir.to_path_buf(),
-        cleared: Vec::new(),
-        kept: Vec::new(),
-    };
-    if dir.is_dir() {
-        let entries = run_entries(dir);
-        if !entries.is_empty() {
-            if !is_run_dir(dir) {
-                let names: Vec<&str> = entries.iter().map(|(n, _)| n.as_str()).take(8).collect();
-                return Err(InputError::new(
-                    dir,
-                    "",
-                    format!(
-                        "not a Talus run directory (no {MARKER} and no summary.json from Talus), but it holds {}{} that a run would overwrite",
-                        names.join(", "),
-                        if entries.len() > names.len() { ", ..." } else { "" }
-                    ),
-                    format!("{fix}, or move those files away"),
-                ));
-            }
-            if let Some(pid) = running_talus(dir) {
-                return Err(InputError::new(
-                    dir,
-                    "",
-                    format!("another talus run (process {pid}) is writing to this directory now"),
-                    format!("wait for it to finish (or stop it with Ctrl-C or kill -INT {pid}), or {fix}"),
-                ));
-            }
-            for (name, p) in &entries {
-                let meta = p.symlink_metadata().map_err(|e| io_refusal(p, &e, &fix))?;
-                let r = if meta.is_dir() {
-                    std::fs::remove_dir_all(p)
-                } else {
-                    std::fs::remove_file(p)
-                };
-                r.map_err(|e| io_refusal(p, &e, &fix))?;
-                if name != MARKER {
-                    prepared.cleared.push(name.clone());
-                }
-            }
-            for d in RUN_DIRS {
-                let p = dir.join(d);
-                if p.is_dir() && std::fs::remove_dir(&p).is_err() {
-                    let left: Vec<String> = std::fs::read_dir(&p)
-                        .into_iter()
-                        .flatten()
-                        .flatten()
-                        .map(|e| format!("{d}/{}", e.file_name().to_string_lossy()))
-                        .collect();
-                    prepared.kept.extend(left);
-                }
-            }
-        }
-    }
-    std::fs::create_dir_all(dir).map_err(|e| io_refusal(dir, &e, &fix))?;
+    Ok(())
+}
+
+/// Writes the marker that makes `dir` a run directory of this process.
+fn write_marker(dir: &Path, fix: &str) -> Result<(), InputError> {
     let marker = dir.join(MARKER);
     std::fs::write(
         &marker,
@@ -266,8 +350,7 @@ pub fn prepare(dir: &Path, inputs: &[PathBuf], option: &str) -> Result<Prepared,
                 .join("\n")
         ),
     )
-    .map_err(|e| io_refusal(&marker, &e, &fix))?;
-    Ok(prepared)
+    .map_err(|e| io_refusal(&marker, &e, fix))
 }
 
 /// The process id of a talus run that is writing to `dir` now: its `summary.json` says

@@ -3,6 +3,7 @@
 //! [`crate::build`].
 
 use crate::error::InputError;
+pub use crate::scene_insert::{InletSec, ShapeSel, SizeSec};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -225,8 +226,11 @@ pub enum GroupSec {
         region: RegionSec,
         /// Number of particles.
         count: usize,
-        /// Shape name.
-        shape: String,
+        /// Shape name, or a weighted mixture.
+        shape: ShapeSel,
+        /// Sphere diameters: one, or a distribution (default: the shape's).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        diameter: Option<SizeSec>,
         /// Material name.
         material: String,
         /// Random seed.
@@ -235,6 +239,42 @@ pub enum GroupSec {
         /// Initial velocity.
         #[serde(default)]
         velocity: [f64; 3],
+        /// Random orientation (mesh shapes).
+        #[serde(default)]
+        random_orientation: bool,
+    },
+    /// Continuous insertion through an inlet (talus-core `insert`).
+    Stream {
+        /// Where particles enter.
+        inlet: InletSec,
+        /// Particles per second (or `mass_flow`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        rate: Option<f64>,
+        /// Kilograms per second (or `rate`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        mass_flow: Option<f64>,
+        /// Shape name, or a weighted mixture.
+        shape: ShapeSel,
+        /// Sphere diameters: one, or a distribution (default: the shape's).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        diameter: Option<SizeSec>,
+        /// Material name.
+        material: String,
+        /// Initial velocity [m/s].
+        #[serde(default)]
+        velocity: [f64; 3],
+        /// Time of the first insertion [s].
+        #[serde(default)]
+        start: f64,
+        /// No insertion from this time on [s] (default: never stops).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        stop: Option<f64>,
+        /// Seconds between insertions (default: from the speed).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        every: Option<f64>,
+        /// Random seed.
+        #[serde(default = "seed_one")]
+        seed: u64,
         /// Random orientation (mesh shapes).
         #[serde(default)]
         random_orientation: bool,
@@ -281,6 +321,9 @@ pub enum WallSec {
         normal: [f64; 3],
         /// Material name.
         material: String,
+        /// Prescribed motion.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        motion: Option<MotionSec>,
     },
     /// STL surface.
     Mesh {
@@ -291,10 +334,63 @@ pub enum WallSec {
         scale: f64,
         /// Material name.
         material: String,
+        /// Angle [degrees] below which two neighbouring triangles count as one flat surface
+        /// (LIGGGHTS's `curvature`; default 0.2563, the angle of LIGGGHTS's cosine 1 − 1e-5).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        curvature: Option<f64>,
         /// Prescribed motion.
         #[serde(default, skip_serializing_if = "Option::is_none")]
-        motion: Option<toml::Value>,
+        motion: Option<MotionSec>,
     },
+}
+
+/// `motion = { ... }` of a wall: one of `velocity`, `rotate`, `oscillate`, and when it runs.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MotionSec {
+    /// Constant velocity [m/s].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<[f64; 3]>,
+    /// Rotation about an axis.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rotate: Option<RotateSec>,
+    /// Back and forth along a direction.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub oscillate: Option<OscillateSec>,
+    /// Time the motion starts [s] (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<f64>,
+    /// Time it stops [s] (default: never).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stop: Option<f64>,
+}
+
+/// `rotate = { origin, axis, omega | period }`.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RotateSec {
+    /// A point of the axis.
+    pub origin: [f64; 3],
+    /// The axis (any length but zero); the rotation is right-handed about it.
+    pub axis: [f64; 3],
+    /// Angular speed [rad/s].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub omega: Option<f64>,
+    /// Or the period of one turn [s].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub period: Option<f64>,
+}
+
+/// `oscillate = { direction, amplitude, frequency }`: offset A sin(2π f t) along the direction.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct OscillateSec {
+    /// Direction (any length but zero).
+    pub direction: [f64; 3],
+    /// Amplitude [m].
+    pub amplitude: f64,
+    /// Frequency [Hz].
+    pub frequency: f64,
 }
 
 /// `[output]`

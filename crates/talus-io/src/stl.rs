@@ -121,6 +121,53 @@ pub fn read_mesh_file(path: &Path, scale: f64, scale_key: &str) -> Result<MeshFi
     }
 }
 
+/// Reads a wall mesh: an STL surface, open or closed, in any orientation (walls are touched
+/// from either side), scaled by `scale` (named `scale_key` in messages). Corners are merged
+/// where they are equal; triangles without area are dropped with a warning. Returns the mesh
+/// and the warnings.
+pub fn read_wall_mesh(path: &Path, scale: f64, scale_key: &str) -> Result<(TriMesh, Vec<String>), InputError> {
+    let raw = read_stl(path)?;
+    if raw.is_empty() {
+        return Err(InputError::new(
+            path,
+            "",
+            "the STL file holds no triangles",
+            "export the wall's surface as STL",
+        ));
+    }
+    if let Some(why) = scale_problem(&raw, scale) {
+        return Err(InputError::new(
+            path,
+            scale_key,
+            format!("{scale:e} {why}"),
+            format!("check {scale_key}: e.g. 0.001 for a file in mm, 1 for a file in m"),
+        ));
+    }
+    let scaled: Vec<[Vec3; 3]> = raw.iter().map(|t| t.map(|v| v * scale)).collect();
+    let kept: Vec<[Vec3; 3]> = scaled
+        .iter()
+        .copied()
+        .filter(|[a, b, c]| (*b - *a).cross(*c - *a).length_squared() > 0.0)
+        .collect();
+    let mut warnings = Vec::new();
+    if kept.is_empty() {
+        return Err(InputError::new(
+            path,
+            "",
+            "every triangle of the wall mesh has zero area",
+            "check the file and its scale",
+        ));
+    }
+    if kept.len() < scaled.len() {
+        warnings.push(format!(
+            "{} of its {} triangles have zero area and were dropped",
+            scaled.len() - kept.len(),
+            scaled.len()
+        ));
+    }
+    Ok((exact_mesh(&kept), warnings))
+}
+
 /// The triangles as an indexed mesh, corners merged only where they are equal.
 fn exact_mesh(tris: &[[Vec3; 3]]) -> TriMesh {
     let mut index: std::collections::HashMap<[u64; 3], u32> = std::collections::HashMap::new();

@@ -400,6 +400,15 @@ impl PvdSeries {
         }
     }
 
+    /// A series at `path` that already holds `entries` (a run continued from a checkpoint).
+    /// Nothing is written until [`push`](Self::push) or [`write`](Self::write).
+    pub fn with_entries(path: impl Into<PathBuf>, entries: Vec<(f64, String, u32)>) -> Self {
+        Self {
+            path: path.into(),
+            entries,
+        }
+    }
+
     /// Records snapshot `file` (relative to the `.pvd` file's directory) at
     /// `time` as `part`, then rewrites the `.pvd` file. A non-finite time
     /// is rejected and not recorded.

@@ -21,8 +21,10 @@ macro_rules! errln {
 }
 
 mod args;
+mod drum;
 mod plot;
 mod repose;
+mod resume;
 mod run;
 mod shape_cmd;
 
@@ -70,7 +72,7 @@ enum Command {
         /// No progress bar and no summary line.
         #[arg(long)]
         quiet: bool,
-        /// Continue from a checkpoint file.
+        /// Continue from a checkpoint (OUT/checkpoints/step-NNNNNNNNN.ckpt) of this scene.
         #[arg(long)]
         resume: Option<PathBuf>,
     },
@@ -102,6 +104,35 @@ enum Command {
         /// Legend labels for the plot, one per input (default: the input paths).
         #[arg(long = "label", allow_negative_numbers = true)]
         labels: Vec<String>,
+    },
+    /// Dynamic angle of repose of a rotating drum: the free surface's slope across the drum,
+    /// averaged over the snapshots, with its spread, the Froude number and the flow regime.
+    Drum {
+        /// A run directory (its VTK series and scene.toml), or particle files (Talus CSVs,
+        /// LIGGGHTS dumps) with --scene.
+        #[arg(required = true)]
+        inputs: Vec<PathBuf>,
+        /// The scene that defines the drum (default: the run directory's scene.toml).
+        #[arg(long)]
+        scene: Option<PathBuf>,
+        /// Use the run's snapshots from this time on [s] (default: its second half).
+        #[arg(long, value_name = "T", allow_hyphen_values = true)]
+        from: Option<f64>,
+        /// ... up to this time [s] (default: the last).
+        #[arg(long, value_name = "T", allow_hyphen_values = true)]
+        to: Option<f64>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+        /// Write a PNG of the mean free surface and the mean angle.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Particle files of another run of the same drum (e.g. LIGGGHTS dumps) to compare with.
+        #[arg(long, num_args = 1..)]
+        vs: Vec<PathBuf>,
+        /// The label of --vs.
+        #[arg(long, default_value = "other")]
+        vs_label: String,
     },
     /// Exact mass properties of an STL solid (file frame; inertia about the centre of mass).
     Mass {
@@ -184,6 +215,25 @@ fn main() -> ExitCode {
             resume,
         } => run::run(&scene, out, &sets, threads, quiet, resume),
         Command::Check { scene, sets } => run::check(&scene, &sets),
+        Command::Drum {
+            inputs,
+            scene,
+            from,
+            to,
+            json,
+            plot,
+            vs,
+            vs_label,
+        } => drum::drum(&drum::DrumArgs {
+            inputs: &inputs,
+            scene: scene.as_deref(),
+            from,
+            to,
+            json,
+            plot: plot.as_deref(),
+            vs: &vs,
+            vs_label: &vs_label,
+        }),
         Command::Repose {
             inputs,
             axis,

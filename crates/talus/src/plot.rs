@@ -120,6 +120,16 @@ fn ranges(series: &[ProfileSeries]) -> (std::ops::Range<f64>, std::ops::Range<f6
 /// extension). Any failure, such as a missing directory or an unwritable
 /// file, is returned as an error naming the path.
 pub fn plot_profiles(path: &Path, series: &[ProfileSeries], title: &str) -> Result<(), String> {
+    plot_profiles_with(path, series, title, ("radial distance r [m]", "height [m]"))
+}
+
+/// [`plot_profiles`] with the axes' labels (x, y).
+pub fn plot_profiles_with(
+    path: &Path,
+    series: &[ProfileSeries],
+    title: &str,
+    (x_label, y_label): (&str, &str),
+) -> Result<(), String> {
     let fail = |e: &dyn std::fmt::Display| format!("cannot write plot {}: {e}", path.display());
     ensure_font().map_err(|e| fail(&e))?;
 
@@ -135,8 +145,8 @@ pub fn plot_profiles(path: &Path, series: &[ProfileSeries], title: &str) -> Resu
         .map_err(|e| fail(&e))?;
     chart
         .configure_mesh()
-        .x_desc("radial distance r [m]")
-        .y_desc("height [m]")
+        .x_desc(x_label)
+        .y_desc(y_label)
         .label_style(("sans-serif", 14))
         .axis_desc_style(("sans-serif", 16))
         .light_line_style(RGBColor(235, 235, 235))

@@ -252,10 +252,11 @@ fn an_stl_input_inside_the_output_directory_is_not_touched() {
 }
 
 /// Spawns a long run into `out` and waits until its time loop is writing snapshots (the
-/// caller waits for the child: `wait_for`).
+/// caller waits for the child: `wait_for`). Snapshots every 245 steps, more than a batch
+/// of the time loop, so that a signal may stop the run between two.
 #[allow(clippy::zombie_processes)]
 fn start_long_run(d: &Path, out: &Path) -> std::process::Child {
-    let scene = box_scene(d, "1000.0", "every = 0.005\nvtk = true");
+    let scene = box_scene(d, "1000.0", "every = 0.01225\nvtk = true");
     let mut child = talus()
         .args([
             "run",
@@ -371,7 +372,57 @@ fn sigint_and_sigterm_stop_at_a_step_boundary_and_write_the_state_reached() {
             "{}",
             stderr(&o)
         );
+        resume_after_signal(&d, &out, sig, steps, &msg);
     }
+}
+
+/// The checkpoint a signal wrote continues the run in its directory: with a later end time
+/// the directory ends as that of a run straight to the same end time (the last snapshot the
+/// signal added is taken back).
+fn resume_after_signal(d: &Path, out: &Path, sig: &str, steps: u64, msg: &str) {
+    let ckpt = out.join(format!("checkpoints/step-{steps:09}.ckpt"));
+    assert!(
+        ckpt.is_file() && msg.contains(&format!("checkpoint: {}", ckpt.display())),
+        "{msg}"
+    );
+    assert!(msg.contains("--resume"), "{msg}");
+    let scene = d.join("scene.toml");
+    let end = format!("simulation.end_time={:e}", (steps + 150) as f64 * 5e-5);
+    let o = run(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--resume",
+        ckpt.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        &end,
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "SIG{sig}: {}", stderr(&o));
+    let straight = d.join(format!("straight-{sig}"));
+    let o = run(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        straight.to_str().unwrap(),
+        "--set",
+        &end,
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in ["final.csv", "stats.csv", "vtk/particles.pvd"] {
+        let (a, b) = (
+            std::fs::read(out.join(f)).unwrap(),
+            std::fs::read(straight.join(f)).unwrap(),
+        );
+        assert!(
+            a == b,
+            "SIG{sig}: {f} of the resumed run differs from the straight run's"
+        );
+    }
+    assert_eq!(summary(out)["status"], "completed");
+    assert_eq!(summary(out)["resumed_at_step"], steps);
 }
 
 #[test]

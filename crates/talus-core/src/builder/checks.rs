@@ -12,7 +12,8 @@ type Part = Resolved;
 
 /// Every material pair that can meet (particle–particle, particle–wall) needs coefficients.
 pub fn coefficients(b: &SceneBuilder, parts: &[Part]) -> Vec<BuildError> {
-    let used: HashSet<u32> = parts.iter().map(|p| p.0.material).collect();
+    let streams = b.streams().map(|(_, s)| s.material);
+    let used: HashSet<u32> = parts.iter().map(|p| p.0.material).chain(streams).collect();
     let wall_mats: HashSet<u32> = b.walls.iter().map(|w| w.material()).collect();
     let mut missing = Vec::new();
     for &a in &used {
@@ -46,7 +47,15 @@ pub fn coefficients(b: &SceneBuilder, parts: &[Part]) -> Vec<BuildError> {
 /// inside the convex hull that stands for it.
 pub fn shapes_supported(b: &SceneBuilder, parts: &[Part], warnings: &mut Vec<String>) -> Vec<BuildError> {
     let mut e = Vec::new();
-    let mut used: Vec<u32> = parts.iter().map(|p| p.0.shape).collect();
+    let stream_shapes: Vec<u32> = b
+        .streams()
+        .flat_map(|(_, s)| s.draw.shapes.iter().filter(|w| w.1 > 0.0).map(|w| w.0))
+        .collect();
+    let mut used: Vec<u32> = parts
+        .iter()
+        .map(|p| p.0.shape)
+        .chain(stream_shapes.iter().copied())
+        .collect();
     used.sort_unstable();
     used.dedup();
     for &si in &used {
@@ -69,14 +78,29 @@ pub fn shapes_supported(b: &SceneBuilder, parts: &[Part], warnings: &mut Vec<Str
             }
         }
     }
-    let has_spheres = parts.iter().any(|p| p.1.is_none());
-    let has_meshes = parts.iter().any(|p| p.1.is_some());
+    let is_mesh = |si: &u32| matches!(b.shapes.get(*si as usize), Some(Shape::Mesh(_)));
+    let has_spheres = parts.iter().any(|p| p.1.is_none()) || stream_shapes.iter().any(|s| !is_mesh(s));
+    let has_meshes = parts.iter().any(|p| p.1.is_some()) || stream_shapes.iter().any(is_mesh);
     if has_spheres && has_meshes {
         e.push(BuildError::new(
             "particles",
             "the scene mixes sphere and mesh particles: sphere–mesh contacts are not modelled",
             "model the spheres as mesh particles too (e.g. shapes/polyhedron.stl, a 320-face sphere, with curvature_factor = 0.55), or split the scene",
         ));
+    }
+    if has_meshes {
+        for (w, wall) in b.walls.iter().enumerate() {
+            if matches!(wall, crate::wall::Wall::Mesh { .. }) {
+                e.push(BuildError::new(
+                    format!("walls.{}", b.wall_names[w]),
+                    format!(
+                        "wall '{}' is a mesh, and mesh particles against wall meshes are not modelled yet",
+                        b.wall_names[w]
+                    ),
+                    "use plane walls with mesh particles (wall meshes work with spheres)",
+                ));
+            }
+        }
     }
     e
 }
@@ -183,10 +207,26 @@ pub fn time_step(sim: &Simulation, errs: &mut Vec<BuildError>, warnings: &mut Ve
             t_r_sphere = t_r_sphere.min(t);
         }
     }
+    // the smallest particle each stream can insert
+    for st in sim.streams() {
+        let m = &sim.materials()[st.spec.material as usize];
+        for &(si, _) in &st.spec.draw.shapes {
+            let one = crate::dist::Draw {
+                shapes: vec![(si, 1.0)],
+                diameter: st.spec.draw.diameter.clone(),
+            };
+            let r = crate::insert::smallest_radius(&one, sim.shapes());
+            let t = rayleigh_time(r, m.density, m.youngs_modulus, m.poisson_ratio);
+            t_r = t_r.min(t);
+            if matches!(sim.shapes()[si as usize], Shape::Sphere { .. }) {
+                t_r_sphere = t_r_sphere.min(t);
+            }
+        }
+    }
     // Sphere contacts (Hertz) need dt below RAYLEIGH_MAX of the Rayleigh time; mesh contacts,
     // whose stiffness the volumetric law sets, below the Rayleigh time itself (the mesh contact
     // time below guides further). A lone particle without walls never touches anything.
-    let contacts_possible = p.len() > 1 || !sim.walls().is_empty();
+    let contacts_possible = p.len() > 1 || !sim.walls().is_empty() || !sim.streams().is_empty();
     let (limit, t_lim) = if dt > RAYLEIGH_MAX * t_r_sphere {
         (RAYLEIGH_MAX, t_r_sphere)
     } else {

@@ -31,6 +31,8 @@ pub mod checks;
 pub mod validate;
 
 use crate::contact::ContactOptions;
+use crate::dist::Draw;
+use crate::insert::StreamSpec;
 use crate::material::{Interaction, Material, PairTable};
 use crate::math::Aabb;
 use crate::pack::{self, Region};
@@ -180,7 +182,10 @@ pub struct Built {
 #[derive(Clone, Debug)]
 enum Group {
     Given(Vec<ParticleSpec>),
-    Pack(PackSpec),
+    /// A pack; with a [`Draw`], each particle's shape and size drawn from it.
+    Pack(PackSpec, Option<Draw>),
+    /// Particles inserted while the simulation runs.
+    Stream(StreamSpec),
 }
 
 /// Collects scene parts and builds a checked simulation (see the module docs).
@@ -194,6 +199,8 @@ pub struct SceneBuilder {
     shape_names: Vec<String>,
     shapes: Vec<Shape>,
     wall_names: Vec<String>,
+    /// Prescribed motions, by wall index.
+    wall_motions: Vec<(usize, crate::wall::WallMotion)>,
     walls: Vec<Wall>,
     groups: Vec<(String, Group)>,
     errors: Vec<BuildError>,
@@ -212,6 +219,7 @@ impl SceneBuilder {
             shape_names: Vec::new(),
             shapes: Vec::new(),
             wall_names: Vec::new(),
+            wall_motions: Vec::new(),
             walls: Vec::new(),
             groups: Vec::new(),
             warnings: Vec::new(),
@@ -312,6 +320,77 @@ impl SceneBuilder {
         self.walls.push(Wall::plane(point, normal, material));
     }
 
+    /// Adds a wall mesh (open or closed, touched from either side: LIGGGHTS's mesh walls,
+    /// docs/sphere-physics.md §7.4) with coplanarity `curvature`, the cosine above which two
+    /// neighbouring triangles count as one flat surface (`sphere_trimesh::CURVATURE` is
+    /// LIGGGHTS's default). Spheres only touch it for now.
+    pub fn mesh_wall(&mut self, name: &str, mesh: &crate::mesh::TriMesh, curvature: Real, material: u32) {
+        let key = format!("walls.{name}");
+        if !(curvature.is_finite() && (0.0..1.0).contains(&curvature)) {
+            self.errors.push(BuildError::new(
+                format!("{key}.curvature"),
+                format!("the coplanarity cosine must lie in [0, 1), not {curvature}"),
+                "leave it out for LIGGGHTS's default (an angle of 0.26 degrees)",
+            ));
+            return;
+        }
+        let bad = mesh.vertices.iter().any(|v| !v.is_finite())
+            || mesh
+                .triangles
+                .iter()
+                .flatten()
+                .any(|&i| i as usize >= mesh.vertices.len());
+        if bad || mesh.triangles.is_empty() {
+            self.errors.push(BuildError::new(
+                format!("{key}.file"),
+                "the wall mesh needs at least one triangle, finite corners and valid corner indices",
+                "check the STL file",
+            ));
+            return;
+        }
+        let m = crate::wall::MeshWall::new(mesh, curvature);
+        if (0..m.surface.tris.len()).all(|t| m.surface.degenerate(t)) {
+            self.errors.push(BuildError::new(
+                format!("{key}.file"),
+                "every triangle of the wall mesh has zero area",
+                "check the STL file and its scale",
+            ));
+            return;
+        }
+        self.wall_names.push(name.into());
+        self.walls.push(Wall::Mesh {
+            mesh: std::sync::Arc::new(m),
+            material,
+        });
+    }
+
+    /// The number of walls added so far.
+    pub fn wall_count(&self) -> usize {
+        self.walls.len()
+    }
+
+    /// Gives the wall added last under `name` a prescribed motion (`wall::motion`; a unit
+    /// axis or direction, start ≥ 0, stop after start).
+    pub fn wall_motion(&mut self, name: &str, motion: crate::wall::WallMotion) {
+        let Some(w) = self.wall_names.iter().rposition(|n| n == name) else {
+            self.errors.push(BuildError::new(
+                format!("walls.{name}.motion"),
+                format!("there is no wall '{name}' to move"),
+                "add the wall before its motion",
+            ));
+            return;
+        };
+        if let Err(why) = crate::wall::motion::check(&motion) {
+            self.errors.push(BuildError::new(
+                format!("walls.{name}.motion"),
+                why,
+                "e.g. motion = { rotate = { origin = [0.0, 0.0, 0.0], axis = [0.0, 0.0, 1.0], period = 2.0 } }",
+            ));
+            return;
+        }
+        self.wall_motions.push((w, motion));
+    }
+
     /// Adds a group of particles with their ids. Groups of given particles are placed before
     /// packs, whose ids continue after the largest given id.
     pub fn particles(&mut self, group: &str, specs: Vec<ParticleSpec>) {
@@ -323,7 +402,35 @@ impl SceneBuilder {
     pub fn pack(&mut self, group: &str, spec: PackSpec) {
         self.errors.extend(validate::pack(group, &spec));
         self.check_refs(group, Some((spec.shape, spec.material)));
-        self.groups.push((group.into(), Group::Pack(spec)));
+        self.groups.push((group.into(), Group::Pack(spec, None)));
+    }
+
+    /// Adds a pack group whose particles take their shape and size from `draw` (`spec.shape`
+    /// is then unused); sizes come from their own stream of the seed, so that the positions of
+    /// a pack of one size are those [`pack`](Self::pack) gives.
+    pub fn pack_drawn(&mut self, group: &str, spec: PackSpec, draw: Draw) {
+        self.errors.extend(validate::pack(group, &spec));
+        self.errors.extend(validate::draw(group, &draw, &self.shapes));
+        self.check_refs(group, Some((spec.shape, spec.material)));
+        self.groups.push((group.into(), Group::Pack(spec, Some(draw))));
+    }
+
+    /// Adds a stream: particles inserted while the simulation runs ([`crate::insert`]). Its
+    /// values are checked when the scene is built.
+    pub fn stream(&mut self, group: &str, spec: StreamSpec) {
+        let draw_errors = validate::draw(group, &spec.draw, &self.shapes);
+        let density = self.materials.get(spec.material as usize).map(|m| m.density);
+        if let (true, Some(rho)) = (draw_errors.is_empty(), density) {
+            // the stream's own values now, reported with every other error of the scene
+            let (dt, g) = (self.settings.dt, self.settings.gravity);
+            if let Err((key, message, hint)) = crate::insert::Stream::new(spec.clone(), dt, g, &self.shapes, rho) {
+                self.errors
+                    .push(BuildError::new(format!("particles.{group}.{key}"), message, hint));
+            }
+        }
+        self.errors.extend(draw_errors);
+        self.check_refs(group, Some((0, spec.material)));
+        self.groups.push((group.into(), Group::Stream(spec)));
     }
 
     /// A warning to report with the build (a front end's remark on its input).
@@ -375,7 +482,14 @@ impl SceneBuilder {
         let unused = checks::unused_settings(&self, &parts);
         self.warnings.extend(unused);
         let s = &self.settings;
-        let dmax = parts.iter().map(|p| 2.0 * p.0.radius).fold(0.0, Real::max);
+        let dmax = parts
+            .iter()
+            .map(|p| 2.0 * p.0.radius)
+            .chain(
+                self.streams()
+                    .map(|(_, st)| 2.0 * crate::insert::largest_radius(&st.draw, &self.shapes)),
+            )
+            .fold(0.0, Real::max);
         let skin = s.skin.unwrap_or(if dmax > 0.0 { 0.15 * dmax } else { 1e-3 });
         let config = SimConfig {
             dt: s.dt,
@@ -397,13 +511,20 @@ impl SceneBuilder {
                     rolling_friction: 0.0,
                 })
         });
-        let sim = Simulation::new(config, self.materials.clone(), table, particles, self.walls.clone())
+        let mut sim = Simulation::new(config, self.materials.clone(), table, particles, self.walls.clone())
             .with_shapes(self.shapes.clone());
+        for &(w, m) in &self.wall_motions {
+            // checked when given
+            if let Err(why) = sim.set_wall_motion(w, Some(m)) {
+                errs.push(BuildError::new(format!("walls.{}.motion", self.wall_names[w]), why, ""));
+            }
+        }
+        errs.extend(self.add_streams(&mut sim));
         if spread_out {
             errs.extend(checks::overlaps(&sim));
         }
         let t_r = checks::time_step(&sim, &mut errs, &mut self.warnings);
-        if parts.is_empty() {
+        if parts.is_empty() && sim.streams().is_empty() {
             self.warnings.push("the scene has no particles".into());
         }
         if !errs.is_empty() {
@@ -451,7 +572,7 @@ impl SceneBuilder {
         // pack ids continue after the largest given id; they must not wrap around
         let mut next_id = parts.iter().map(|p| p.0.id).max().map_or(Some(1), |m| m.checked_add(1));
         for (g, (name, group)) in self.groups.iter().enumerate() {
-            let Group::Pack(spec) = group else { continue };
+            let Group::Pack(spec, draw) = group else { continue };
             let Some(first) = next_id.filter(|&f| f.checked_add(spec.count as u64).is_some()) else {
                 self.errors.push(BuildError::new(
                     format!("particles.{name}"),
@@ -464,7 +585,7 @@ impl SceneBuilder {
                 ));
                 continue;
             };
-            match pack_group(spec, &self.shapes, &self.walls, &parts, first) {
+            match pack_group(spec, draw.as_ref(), &self.shapes, &self.walls, &parts, first) {
                 Ok(specs) => {
                     next_id = first.checked_add(specs.len() as u64);
                     for s in specs {
@@ -490,6 +611,44 @@ impl SceneBuilder {
         (parts, group_of)
     }
 
+    /// The stream groups: name and spec.
+    fn streams(&self) -> impl Iterator<Item = (&str, &StreamSpec)> {
+        self.groups.iter().filter_map(|(n, g)| match g {
+            Group::Stream(s) => Some((n.as_str(), s)),
+            _ => None,
+        })
+    }
+
+    /// Gives `sim` the stream groups; errors name the group's key. An inlet must lie inside
+    /// the domain.
+    fn add_streams(&self, sim: &mut Simulation) -> Vec<BuildError> {
+        let mut errs = Vec::new();
+        for (name, spec) in self.streams() {
+            match sim.add_stream(spec.clone()) {
+                Err((key, message, hint)) => {
+                    errs.push(BuildError::new(format!("particles.{name}.{key}"), message, hint))
+                }
+                Ok(k) => {
+                    let b = sim.streams()[k].bounds();
+                    if let Some(d) = &self.settings.domain {
+                        if !(d.contains(b.min) && d.contains(b.max)) {
+                            errs.push(BuildError::new(
+                                format!("particles.{name}.inlet"),
+                                format!(
+                                    "the inlet's volume {:?} to {:?} reaches outside the domain",
+                                    b.min.to_array(),
+                                    b.max.to_array()
+                                ),
+                                "move the inlet inside [domain] or enlarge the domain",
+                            ));
+                        }
+                    }
+                }
+            }
+        }
+        errs
+    }
+
     /// Shape names in index order.
     pub fn shape_names(&self) -> &[String] {
         &self.shape_names
@@ -501,46 +660,81 @@ impl SceneBuilder {
     }
 }
 
-/// The particles of a pack group (ids from `first_id`); `Err(None)` when the shape has no
-/// usable size (its error is reported elsewhere).
+/// The particles of a pack group (ids from `first_id`), shapes and sizes from `draw` when
+/// given; `Err(None)` when a shape has no usable size (its error is reported elsewhere).
 fn pack_group(
     spec: &PackSpec,
+    draw: Option<&Draw>,
     shapes: &[Shape],
     walls: &[Wall],
     parts: &[Resolved],
     first_id: u64,
 ) -> Result<Vec<ParticleSpec>, Option<pack::PackError>> {
-    let shape = shapes.get(spec.shape as usize).ok_or(None)?;
-    let r = match shape {
-        Shape::Sphere { radius } => *radius,
-        Shape::Mesh(m) => m.bounding_radius,
+    let placement = |si: u32, d: Option<Real>| {
+        let r = match shapes.get(si as usize) {
+            Some(Shape::Sphere { radius }) => d.map_or(*radius, |d| 0.5 * d),
+            Some(Shape::Mesh(m)) => m.bounding_radius,
+            None => Real::NAN,
+        };
+        (r > 0.0).then_some(r).ok_or(None)
     };
-    if r.is_nan() || r <= 0.0 {
-        return Err(None);
-    }
     // orientations from their own stream, so that they do not change the positions
     let mut orng = Rng::new(spec.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0x5EED);
     let existing: Vec<(Vec3, Real)> = parts.iter().map(|p| (p.0.pos, p.0.radius)).collect();
-    let pts = pack::pack(&spec.region, spec.count, r, spec.seed, &existing, walls).map_err(Some)?;
+    let (drawn, pts) = match draw {
+        None => {
+            let r = placement(spec.shape, None)?;
+            let pts = pack::pack(&spec.region, spec.count, r, spec.seed, &existing, walls).map_err(Some)?;
+            (vec![(spec.shape, None); pts.len()], pts)
+        }
+        Some(draw) => {
+            // refused before anything is drawn when even the smallest particles would not fit
+            let r_small = crate::insert::smallest_radius(draw, shapes);
+            let asked = spec.count as Real * 4.0 / 3.0 * std::f64::consts::PI * r_small.powi(3) / spec.region.volume();
+            if asked.is_nan() || asked > pack::MAX_PACK_FRACTION {
+                return Err(Some(pack::PackError {
+                    placed: 0,
+                    requested: spec.count,
+                    reason: format!(
+                        "{} particles of diameter at least {:e} would fill {asked:.3} of the region's volume; \
+                         random placement jams near 0.38",
+                        spec.count,
+                        2.0 * r_small
+                    ),
+                }));
+            }
+            // sizes from their own stream of the seed
+            let mut srng = Rng::new(spec.seed ^ 0xD157_5EED_0000_0001);
+            let drawn: Vec<(u32, Option<Real>)> = (0..spec.count).map(|_| draw.sample(&mut srng)).collect();
+            let radii = drawn
+                .iter()
+                .map(|&(si, d)| placement(si, d))
+                .collect::<Result<Vec<_>, _>>()?;
+            let pts = pack::pack_sized(&spec.region, &radii, spec.seed, &existing, walls).map_err(Some)?;
+            (drawn, pts)
+        }
+    };
     Ok(pts
         .into_iter()
+        .zip(drawn)
         .enumerate()
-        .map(|(k, c)| {
-            let orient = match shape {
+        .map(|(k, (c, (si, d)))| {
+            let orient = match &shapes[si as usize] {
                 Shape::Mesh(_) if spec.random_orientation => random_quat(&mut orng),
                 _ => Quat::IDENTITY,
             };
             ParticleSpec {
                 orient,
                 vel: spec.velocity,
-                ..ParticleSpec::new(first_id + k as u64, spec.shape, spec.material, c)
+                radius: d.map(|d| 0.5 * d),
+                ..ParticleSpec::new(first_id + k as u64, si, spec.material, c)
             }
         })
         .collect())
 }
 
 /// A uniformly distributed random rotation (Shoemake 1992).
-fn random_quat(rng: &mut Rng) -> Quat {
+pub(crate) fn random_quat(rng: &mut Rng) -> Quat {
     let (u1, u2, u3) = (rng.uniform(), rng.uniform(), rng.uniform());
     let tau = 2.0 * std::f64::consts::PI;
     let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());

@@ -143,3 +143,44 @@ pub fn pack(group: &str, p: &PackSpec) -> Vec<BuildError> {
     }
     e
 }
+
+/// What a pack or stream draws: known shapes with weights that sum to more than 0, a valid
+/// size distribution, and a diameter distribution only with sphere shapes.
+pub fn draw(group: &str, d: &crate::dist::Draw, shapes: &[crate::shape::Shape]) -> Vec<BuildError> {
+    let mut e = Vec::new();
+    let weights: Vec<crate::Real> = d.shapes.iter().map(|s| s.1).collect();
+    if d.shapes.is_empty() {
+        e.push(BuildError::new(
+            format!("particles.{group}.shape"),
+            "no shape given",
+            "e.g. shape = \"ball\"",
+        ));
+    } else if let Err(w) = crate::dist::check_weights(&weights, d.shapes.len()) {
+        e.push(BuildError::new(
+            format!("particles.{group}.shape.weights"),
+            w.message,
+            w.hint,
+        ));
+    }
+    if let Some(s) = &d.diameter {
+        if let Err(w) = s.dist.check() {
+            let key = if w.key.is_empty() {
+                format!("particles.{group}.diameter")
+            } else {
+                format!("particles.{group}.diameter.{}", w.key)
+            };
+            e.push(BuildError::new(key, w.message, w.hint));
+        }
+        if d.shapes
+            .iter()
+            .any(|s| matches!(shapes.get(s.0 as usize), Some(crate::shape::Shape::Mesh(_))))
+        {
+            e.push(BuildError::new(
+                format!("particles.{group}.diameter"),
+                "a diameter distribution is for sphere shapes; a mesh shape takes its size from its STL and scale",
+                "leave diameter out for mesh shapes, or give them shapes of their own sizes in a mixture",
+            ));
+        }
+    }
+    e
+}

@@ -24,9 +24,28 @@ pub fn kinematics(
     if s > radius {
         return None;
     }
+    Some(surface(radius, mass, v, w, s, normal * s, normal, v_wall))
+}
+
+/// The kinematics of a sphere whose centre lies at signed distance `s` ≤ `radius` from a
+/// surface point, `dvec` (of length |s|) from that point to the centre, `normal` the
+/// surface's normal there (used when the centre is on or behind the surface), the surface
+/// point moving with `v_wall`: planes, and the faces, edges and corners of wall meshes (§7.4,
+/// the same law). The second value is the rolling rate (c/r)·ω (§7.3).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn surface(
+    radius: Real,
+    mass: Real,
+    v: Vec3,
+    w: Vec3,
+    s: Real,
+    dvec: Vec3,
+    normal: Vec3,
+    v_wall: Vec3,
+) -> (SurfaceKinematics, Vec3) {
     let delta_w = radius - s;
     let r = radius - delta_w;
-    let dvec = normal * s; // from the wall point to the centre
     let arm = radius - 0.5 * delta_w;
     let vr = v - v_wall;
     // LIGGGHTS's form (§7.1) while the centre is in front of the plane; on or behind it
@@ -45,7 +64,7 @@ pub fn kinematics(
     } else {
         vt + n.cross(w * arm)
     };
-    Some((
+    (
         SurfaceKinematics {
             n,
             delta: radius - r,
@@ -57,7 +76,7 @@ pub fn kinematics(
             arm_j: 0.0,
         },
         wv,
-    ))
+    )
 }
 
 #[cfg(test)]

@@ -70,6 +70,61 @@ pub struct SurfaceMesh {
     corner_active: Vec<[bool; 3]>,
     /// Barycentric tolerance of each triangle.
     tol: Vec<Real>,
+    /// `flat_start[t]..flat_start[t + 1]` indexes `flat` for triangle t: the other triangles
+    /// that share a corner with t and are coplanar with it (LIGGGHTS's coplanar node
+    /// neighbours, which hand a contact's history on, §7.4 step 4), ascending.
+    flat_start: Vec<u32>,
+    flat: Vec<u32>,
+    /// Triangles none of whose edges and corners count (inside a flat region): only their
+    /// face can touch.
+    interior: Vec<bool>,
+    /// Per triangle: corner 0, the edges from it to corners 1 and 2, and the terms of the
+    /// barycentric solve (computed once; the contact test reads one record).
+    geo: Vec<TriGeo>,
+}
+
+/// A triangle's data for barycentric coordinates: corner `a`, edges `e0` = b − a and `e1` =
+/// c − a, their dot products and the inverse of the Gram determinant. A copy in the wall list
+/// lets the force stage stream it instead of gathering it from a large mesh.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TriGeo {
+    a: Vec3,
+    e0: Vec3,
+    e1: Vec3,
+    /// The unit normal (zero without area).
+    n: Vec3,
+    d00: Real,
+    d01: Real,
+    d11: Real,
+    inv_den: Real,
+    /// The barycentric tolerance.
+    tol: Real,
+    /// None of the triangle's edges and corners count: only its face can touch.
+    pub interior: bool,
+}
+
+impl TriGeo {
+    /// The barycentric coordinates (of corners 1 and 2) of the projection of `x` on the
+    /// triangle's plane, and `x` − corner 0.
+    #[inline]
+    fn barycentric(&self, x: Vec3) -> (Real, Real, Vec3) {
+        let q = x - self.a;
+        let (d20, d21) = (q.dot(self.e0), q.dot(self.e1));
+        let l1 = (self.d11 * d20 - self.d01 * d21) * self.inv_den;
+        let l2 = (self.d00 * d21 - self.d01 * d20) * self.inv_den;
+        (l1, l2, q)
+    }
+
+    /// For a triangle inside a flat region: the foot of `x` on its face when it lies inside
+    /// (the face contact point), else `None` (its edges and corners do not count).
+    #[inline]
+    pub fn face_point(&self, x: Vec3) -> Option<Vec3> {
+        let n = self.n;
+        let (l1, l2, q) = self.barycentric(x);
+        let tol = self.tol;
+        let inside = n != Vec3::ZERO && 1.0 - l1 - l2 > -tol && l1 > -tol && l2 > -tol;
+        inside.then(|| x - n * q.dot(n))
+    }
 }
 
 impl SurfaceMesh {
@@ -103,12 +158,35 @@ impl SurfaceMesh {
             }
         }
         let corner_active = corners_active(mesh, &sides, &edge_active);
-        let tol = (0..nt)
+        let tol: Vec<Real> = (0..nt)
             .map(|t| {
                 let c = mesh.corners(t);
                 let centre = (c[0] + c[1] + c[2]) / 3.0;
                 let r = c.iter().map(|p| p.distance(centre)).fold(0.0, Real::max);
                 precision / (2.0 * r.max(Real::MIN_POSITIVE))
+            })
+            .collect();
+        let (flat_start, flat) = coplanar_node_neighbours(mesh, &normal, curvature);
+        let interior: Vec<bool> = (0..nt)
+            .map(|t| !edge_active[t].iter().chain(&corner_active[t]).any(|&a| a))
+            .collect();
+        let geo = (0..nt)
+            .map(|t| {
+                let [a, b, c] = mesh.corners(t);
+                let (e0, e1) = (b - a, c - a);
+                let (d00, d01, d11) = (e0.dot(e0), e0.dot(e1), e1.dot(e1));
+                TriGeo {
+                    a,
+                    e0,
+                    e1,
+                    n: normal[t],
+                    d00,
+                    d01,
+                    d11,
+                    inv_den: 1.0 / (d00 * d11 - d01 * d01),
+                    tol: tol[t],
+                    interior: interior[t],
+                }
             })
             .collect();
         SurfaceMesh {
@@ -120,24 +198,79 @@ impl SurfaceMesh {
             edge_active,
             corner_active,
             tol,
+            flat_start,
+            flat,
+            interior,
+            geo,
+        }
+    }
+
+    /// Triangle `t`'s barycentric data.
+    pub fn geo(&self, t: usize) -> TriGeo {
+        self.geo[t]
+    }
+
+    /// Whether triangle `t` may touch a sphere of radius up to `reach` − `margin` centred
+    /// within `margin` of `x` (the neighbour list's test, `margin` the skin): within `reach`,
+    /// and, for a triangle inside a flat region, whose face alone can touch, with the foot of
+    /// `x` on its plane within `margin` of it (farther, the sphere's nearest point stays on an
+    /// edge the neighbouring face covers).
+    pub fn within_reach(&self, t: usize, x: Vec3, reach: Real, margin: Real) -> bool {
+        if self.distance_squared(t, x) > reach * reach {
+            return false;
+        }
+        if !self.interior[t] {
+            return true;
+        }
+        let a = self.nodes[self.tris[t][0] as usize];
+        let foot = x - self.normal[t] * (x - a).dot(self.normal[t]);
+        self.distance_squared(t, foot) <= margin * margin
+    }
+
+    /// Whether triangle `t` has no area (it never touches anything).
+    pub fn degenerate(&self, t: usize) -> bool {
+        self.normal[t] == Vec3::ZERO
+    }
+
+    /// The triangles that share a corner with `t` and are coplanar with it, ascending.
+    pub fn coplanar_node_neighbours(&self, t: usize) -> &[u32] {
+        &self.flat[self.flat_start[t] as usize..self.flat_start[t + 1] as usize]
+    }
+
+    /// The squared distance from `x` to triangle `t` (whatever feature is nearest; infinite for
+    /// a triangle without area).
+    pub fn distance_squared(&self, t: usize, x: Vec3) -> Real {
+        match self.closest(t, x) {
+            Some((_, p)) => p.distance_squared(x),
+            None => Real::INFINITY,
         }
     }
 
     /// The nearest point of triangle `t` to `x` and the feature it lies on; `None` when that
     /// feature is not active on `t`.
     pub fn nearest(&self, t: usize, x: Vec3) -> Option<(Feature, Vec3)> {
+        if self.interior[t] {
+            // only the face counts here: inside it or nothing
+            return self.geo[t].face_point(x).map(|p| (Feature::Face, p));
+        }
+        let (feature, p) = self.closest(t, x)?;
+        let active = match feature {
+            Feature::Face => true,
+            Feature::Edge(k) => self.edge_active[t][k as usize],
+            Feature::Corner(k) => self.corner_active[t][k as usize],
+        };
+        active.then_some((feature, p))
+    }
+
+    /// The nearest point of triangle `t` to `x` and the feature it lies on, active or not;
+    /// `None` for a triangle without area.
+    fn closest(&self, t: usize, x: Vec3) -> Option<(Feature, Vec3)> {
         let [a, b, c] = self.tris[t].map(|i| self.nodes[i as usize]);
         let n = self.normal[t];
         if n == Vec3::ZERO {
             return None; // a triangle without area has no face to touch
         }
-        // barycentric coordinates of the projection of x
-        let (e0, e1, q) = (b - a, c - a, x - a);
-        let (d00, d01, d11) = (e0.dot(e0), e0.dot(e1), e1.dot(e1));
-        let (d20, d21) = (q.dot(e0), q.dot(e1));
-        let den = d00 * d11 - d01 * d01;
-        let l1 = (d11 * d20 - d01 * d21) / den;
-        let l2 = (d00 * d21 - d01 * d20) / den;
+        let (l1, l2, q) = self.geo[t].barycentric(x);
         let l0 = 1.0 - l1 - l2;
         let tol = self.tol[t];
         let (feature, p) = if l0 > -tol && l1 > -tol && l2 > -tol {
@@ -165,12 +298,7 @@ impl SurfaceMesh {
             }
             (best.1, best.2)
         };
-        let active = match feature {
-            Feature::Face => true,
-            Feature::Edge(k) => self.edge_active[t][k as usize],
-            Feature::Corner(k) => self.corner_active[t][k as usize],
-        };
-        active.then_some((feature, p))
+        Some((feature, p))
     }
 
     /// The contacts of the sphere (centre `x`, `radius`) with the triangles `candidates`, in
@@ -231,6 +359,52 @@ fn corners_active(mesh: &TriMesh, sides: &[EdgeSide], edge_active: &[[bool; 3]])
         .enumerate()
         .map(|(t, tri)| tri.map(|v| has_active[v as usize] && owner[v as usize] == Some(t as u32)))
         .collect()
+}
+
+/// For each triangle, the other triangles that share a corner with it and whose normals agree
+/// within `curvature` (|n_a · n_b| > curvature), as a compressed list (start offsets, entries).
+fn coplanar_node_neighbours(mesh: &TriMesh, normal: &[Vec3], curvature: Real) -> (Vec<u32>, Vec<u32>) {
+    let nv = mesh.vertices.len();
+    // the triangles at each node, compressed
+    let mut at_start = vec![0u32; nv + 1];
+    for tri in &mesh.triangles {
+        for &v in tri {
+            at_start[v as usize + 1] += 1;
+        }
+    }
+    for v in 0..nv {
+        at_start[v + 1] += at_start[v];
+    }
+    let mut fill = at_start[..nv].to_vec();
+    let mut at = vec![0u32; at_start[nv] as usize];
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        for &v in tri {
+            at[fill[v as usize] as usize] = t as u32;
+            fill[v as usize] += 1;
+        }
+    }
+    let mut start = vec![0u32];
+    let mut flat = Vec::new();
+    let mut near = Vec::new();
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        near.clear();
+        if normal[t] != Vec3::ZERO {
+            for &v in tri {
+                let (a, b) = (at_start[v as usize] as usize, at_start[v as usize + 1] as usize);
+                near.extend(
+                    at[a..b]
+                        .iter()
+                        .copied()
+                        .filter(|&o| o as usize != t && normal[o as usize].dot(normal[t]).abs() > curvature),
+                );
+            }
+        }
+        near.sort_unstable();
+        near.dedup();
+        flat.extend_from_slice(&near);
+        start.push(flat.len() as u32);
+    }
+    (start, flat)
 }
 
 #[cfg(test)]

@@ -32,6 +32,32 @@ pub fn cuboid(a: Real, b: Real, c: Real) -> TriMesh {
     TriMesh { vertices, triangles }
 }
 
+/// The square [−h, h]² of the plane y = 0 (normal +y) cut into n × n cells of two triangles,
+/// each cell's diagonal chosen by `diag(i, k)`.
+pub fn flat_grid(h: Real, n: usize, diag: impl Fn(usize, usize) -> bool) -> TriMesh {
+    let step = 2.0 * h / n as Real;
+    let mut vertices = Vec::new();
+    for k in 0..=n {
+        for i in 0..=n {
+            vertices.push(Vec3::new(-h + i as Real * step, 0.0, -h + k as Real * step));
+        }
+    }
+    let at = |i: usize, k: usize| (k * (n + 1) + i) as u32;
+    let mut triangles = Vec::new();
+    for k in 0..n {
+        for i in 0..n {
+            let (a, b, c, d) = (at(i, k), at(i + 1, k), at(i + 1, k + 1), at(i, k + 1));
+            // counter-clockwise seen from +y: a, d, c then a, c, b
+            if diag(i, k) {
+                triangles.extend([[a, d, c], [a, c, b]]);
+            } else {
+                triangles.extend([[a, d, b], [b, d, c]]);
+            }
+        }
+    }
+    TriMesh { vertices, triangles }
+}
+
 /// The L-shaped prism [0, 2]×[0, 1]×[0, dz] ∪ [0, 1]×[1, 2]×[0, dz] (not convex: its inner
 /// edge x = y = 1 folds inward): 12 corners, the outline counter-clockwise at z = 0 (indices 0
 /// to 5) and at z = dz (6 to 11), 20 triangles, outward.

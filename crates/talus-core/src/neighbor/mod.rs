@@ -4,6 +4,7 @@
 //! owns the per-pair contact history and hands it across rebuilds by particle-id pair (§5.2).
 
 pub mod cell_grid;
+pub mod tri_tree;
 pub mod verlet;
 
 pub use cell_grid::CellGrid;

@@ -9,9 +9,10 @@
 use super::{CellGrid, IntMap};
 use crate::contact::History;
 use crate::geometry::convex::NO_WITNESS;
+use crate::geometry::sphere_trimesh::TriGeo;
 use crate::particles::Particles;
 use crate::tuning::{FORCE_BLOCK as BLOCK, LIST_MIN, MESH_FORCE_BLOCK as MESH_BLOCK};
-use crate::wall::Wall;
+use crate::wall::{Pose, Wall};
 use crate::{Real, Vec3};
 use rayon::prelude::*;
 
@@ -78,15 +79,24 @@ pub fn sphere_block(n: usize) -> usize {
     n.div_ceil(nb.next_multiple_of(2))
 }
 
-/// Sphere–wall candidates: every particle within `r + skin` of a wall at the last rebuild.
+/// Sphere–wall candidates: every particle within `r + skin` of a plane, and every triangle of
+/// a wall mesh within `r + skin` of a particle, at the last rebuild.
 #[derive(Clone, Debug, Default)]
 pub struct WallList {
-    /// (particle storage index, wall index), sorted by particle.
+    /// (particle storage index, wall index), sorted by particle, then wall, then feature.
     pub entries: Vec<[u32; 2]>,
+    /// The wall's feature of each entry: 0 for a plane, the triangle for a mesh.
+    pub feature: Vec<u32>,
+    /// A mesh entry's triangle data (default for a plane), copied at the rebuild so that the
+    /// force stage reads it in list order.
+    pub geo: Vec<TriGeo>,
     /// History of each entry.
     pub hist: Vec<History>,
     /// In contact at the last force evaluation.
     pub active: Vec<bool>,
+    /// Force and torque each entry put on its particle at the last force evaluation (zero out
+    /// of contact): the walls' loads.
+    pub load: Vec<[Vec3; 2]>,
     /// `start[p]..start[p+1]` indexes `entries` for particle p.
     pub start: Vec<u32>,
 }
@@ -279,41 +289,91 @@ impl WallList {
         saved.walls.clear();
         for (k, &[i, w]) in self.entries.iter().enumerate() {
             if self.active[k] {
-                saved.walls.insert((p.id[i as usize], w, 0), self.hist[k]);
+                saved.walls.insert((p.id[i as usize], w, self.feature[k]), self.hist[k]);
             }
         }
     }
 
-    /// Lists every particle within `r + skin` of each wall (or behind it) and restores saved
-    /// histories.
-    pub fn build(&mut self, p: &Particles, walls: &[Wall], skin: Real, saved: &SavedHistory) {
+    /// Lists every particle within `r + skin` of each plane (or behind it), and each triangle
+    /// of a mesh wall within `r + skin` of a sphere, and restores saved histories. Mesh
+    /// particles are listed against planes only (the builder refuses them with wall meshes);
+    /// fixed particles against planes only (a fixed sphere on a wall mesh feels nothing that
+    /// moves anything, and would cost a triangle test per step).
+    pub fn build(&mut self, p: &Particles, walls: &[Wall], poses: &[Pose], skin: Real, saved: &SavedHistory) {
         self.entries.clear();
+        self.feature.clear();
+        self.geo.clear();
         self.hist.clear();
         self.active.clear();
+        self.load.clear();
         self.start.clear();
         self.start.push(0);
+        let mut near = Vec::new();
         for i in 0..p.len() {
-            for (w, wall) in walls.iter().enumerate() {
-                if wall.signed_distance(p.pos[i]) <= p.radius[i] + skin {
-                    let h = saved.walls.get(&(p.id[i], w as u32, 0)).copied();
-                    self.entries.push([i as u32, w as u32]);
-                    self.active.push(h.is_some());
-                    self.hist.push(h.unwrap_or_default());
+            let reach = p.radius[i] + skin;
+            for (w, (wall, pose)) in walls.iter().zip(poses).enumerate() {
+                // the wall as built, the particle where the wall's motion puts it
+                let x = pose.to_reference(p.pos[i]);
+                match wall {
+                    Wall::Plane { .. } => {
+                        if wall.signed_distance(x) <= reach {
+                            self.push(p, saved, i, w, 0, TriGeo::default());
+                        }
+                    }
+                    Wall::Mesh { mesh, .. } if !p.rigid[i] && !p.fixed[i] => {
+                        mesh.tree.within(x, reach, &mut near);
+                        for &t in &near {
+                            // the wall and the particle move apart by at most skin/2 before the
+                            // next rebuild (the rebuild test counts the wall's motion)
+                            if mesh
+                                .surface
+                                .within_reach(t as usize, x, reach, 0.5 * skin * (1.0 + 1e-9))
+                            {
+                                self.push(p, saved, i, w, t, mesh.surface.geo(t as usize));
+                            }
+                        }
+                    }
+                    Wall::Mesh { .. } => {}
                 }
             }
             self.start.push(self.entries.len() as u32);
         }
     }
+
+    fn push(&mut self, p: &Particles, saved: &SavedHistory, i: usize, w: usize, feature: u32, geo: TriGeo) {
+        let h = saved.walls.get(&(p.id[i], w as u32, feature)).copied();
+        self.entries.push([i as u32, w as u32]);
+        self.feature.push(feature);
+        self.geo.push(geo);
+        self.active.push(h.is_some());
+        self.hist.push(h.unwrap_or_default());
+        self.load.push([Vec3::ZERO; 2]);
+    }
 }
 
 impl WallList {
-    /// Replaces the list by `entries` ((particle, wall) ascending, history, active flag).
-    pub fn restore(&mut self, p: &Particles, entries: impl Iterator<Item = ([u32; 2], History, bool)>) {
+    /// Replaces the list by `entries` ((particle, wall) ascending, feature, history, active
+    /// flag) on `walls`.
+    pub fn restore(
+        &mut self,
+        p: &Particles,
+        walls: &[Wall],
+        entries: impl Iterator<Item = ([u32; 2], u32, History, bool)>,
+    ) {
         self.entries.clear();
+        self.feature.clear();
+        self.geo.clear();
         self.hist.clear();
         self.active.clear();
-        for (e, h, a) in entries {
+        self.load.clear();
+        for (e, f, h, a) in entries {
+            self.load.push([Vec3::ZERO; 2]);
+            self.geo.push(match &walls[e[1] as usize] {
+                Wall::Mesh { mesh, .. } => mesh.surface.geo(f as usize),
+                Wall::Plane { .. } => TriGeo::default(),
+            });
             self.entries.push(e);
+            self.feature.push(f);
             self.hist.push(h);
             self.active.push(a);
         }

@@ -20,15 +20,17 @@
 //! ([`state`]: `state()` / `restore()`).
 
 mod forces;
+pub mod insertion;
 pub mod monitor;
 mod neighbors;
 pub mod runtime;
 pub mod state;
 mod stats;
 
+pub use insertion::{InsertionState, StreamReport};
 pub use runtime::{ParticleSpec, RuntimeError};
 pub use state::{RestoreError, SimState};
-pub use stats::{Instability, RunCounters, StageTimers, StepStats, RUNAWAY_OVERLAP};
+pub use stats::{Instability, RunCounters, StageTimers, StepStats, WallLoad, RUNAWAY_OVERLAP};
 
 use crate::contact::{ContactOptions, PairForce};
 use crate::geometry::convex::ClipScratch;
@@ -39,7 +41,7 @@ use crate::neighbor::verlet::SavedHistory;
 use crate::neighbor::{CellGrid, IntMap, PairList, WallList};
 use crate::particles::Particles;
 use crate::shape::Shape;
-use crate::wall::Wall;
+use crate::wall::{motion, Pose, Wall, WallMotion};
 use crate::{Real, Vec3};
 use std::time::Instant;
 
@@ -74,6 +76,11 @@ struct Neighbors {
     saved: SavedHistory,
     /// Step of the last sort by cell.
     last_sort: u64,
+    /// The step whose positions the lists were built on (moving walls: the poses then).
+    last_build: u64,
+    /// Per wall in rotation: how far from its axis a point that matters lies (particles and
+    /// the wall's corners), at the last rebuild; 0 otherwise.
+    reach: Vec<Real>,
 }
 
 /// A discrete element simulation: the scene (materials, shapes, walls, particles), its
@@ -174,6 +181,16 @@ pub struct Simulation {
     /// What the run-time checks compare with.
     monitor: monitor::Monitor,
     gravity_acc: Vec3,
+    /// Prescribed motion of each wall (`None`: fixed).
+    motions: Vec<Option<WallMotion>>,
+    /// Each wall's pose at the positions' time (`pos_step`).
+    poses: Vec<Pose>,
+    /// The step the positions belong to: `step`, or `step + 1` between the drift and the end
+    /// of a step.
+    pos_step: u64,
+    /// Continuous insertion: the streams and their state.
+    streams: Vec<crate::insert::Stream>,
+    insertion: InsertionState,
 }
 
 impl Simulation {
@@ -193,6 +210,7 @@ impl Simulation {
         } else {
             Vec3::ZERO
         };
+        let walls_len = walls.len();
         let external = particles
             .ext_force
             .iter()
@@ -222,6 +240,11 @@ impl Simulation {
             index: None,
             monitor: monitor::Monitor::default(),
             gravity_acc,
+            motions: vec![None; walls_len],
+            poses: vec![Pose::FIXED; walls_len],
+            pos_step: 0,
+            streams: Vec::new(),
+            insertion: InsertionState::default(),
         }
     }
 
@@ -304,18 +327,36 @@ impl Simulation {
     /// the step in which the run became unstable (if a velocity became non-finite, the particles
     /// that stayed finite have then drifted half a step further than [`step`](Self::step)
     /// leaves them).
+    ///
+    /// Streams ([`add_stream`](Self::add_stream)) insert at their own fixed steps, before the
+    /// step from each such step on: the same particles however the steps are batched.
     pub fn advance(&mut self, n: u64) {
+        if self.streams.is_empty() || n == 0 {
+            return self.advance_steps(n);
+        }
+        let end = self.step.saturating_add(n);
+        self.setup();
+        while self.step < end && self.instability.is_none() {
+            self.insert_due();
+            let next = self.next_insertion().filter(|&s| s > self.step).unwrap_or(u64::MAX);
+            self.advance_steps(next.min(end) - self.step);
+        }
+    }
+
+    /// `n` steps without insertion (the fused loop of [`advance`](Self::advance)).
+    fn advance_steps(&mut self, n: u64) {
         if n == 0 {
             return;
         }
         self.setup();
         let dt = self.config.dt;
-        let limit_sq = (0.5 * self.config.skin) * (0.5 * self.config.skin);
         let t0 = Instant::now();
         // stage 1: first half kick and drift (+ the displacement test of stage 2)
+        let limit_sq = self.rebuild_limit_sq(self.step + 1);
         let mut moved = integrate::half_kick_drift(&mut self.particles, &self.kick, dt, &self.nb.x_hold, limit_sq);
         self.timers.integrate += t0.elapsed();
         for s in 0..n {
+            self.pos_step = self.step + 1;
             let t1 = Instant::now();
             // stage 2: neighbours
             if moved {
@@ -333,6 +374,7 @@ impl Simulation {
             let bad = if last {
                 integrate::half_kick(&mut self.particles, &self.kick, dt)
             } else {
+                let limit_sq = self.rebuild_limit_sq(self.step + 1);
                 let (bad, mv) = integrate::kick_drift(&mut self.particles, &self.kick, dt, &self.nb.x_hold, limit_sq);
                 moved = mv;
                 bad
@@ -347,6 +389,90 @@ impl Simulation {
                 break;
             }
         }
+        self.pos_step = self.step;
+    }
+
+    /// The squared displacement since the last rebuild beyond which a particle triggers the
+    /// next one, for positions at `step`: (skin/2)², less what the walls in motion have moved
+    /// since (their points within the listed reach); negative (a rebuild now) once a wall has
+    /// moved skin/2.
+    fn rebuild_limit_sq(&self, step: u64) -> Real {
+        let half = 0.5 * self.config.skin;
+        if self.motions.iter().all(Option::is_none) {
+            return half * half;
+        }
+        let dt = self.config.dt;
+        let (t0, t1) = (self.nb.last_build as Real * dt, step as Real * dt);
+        let wall = self
+            .motions
+            .iter()
+            .zip(&self.nb.reach)
+            .filter_map(|(m, &r)| m.map(|m| m.max_displacement(t0, t1, r)))
+            .fold(0.0, Real::max);
+        let left = half - wall;
+        if left > 0.0 {
+            left * left
+        } else {
+            -1.0
+        }
+    }
+
+    /// Sets every wall's pose for positions at `step`.
+    fn update_poses(&mut self, step: u64) {
+        let t = step as Real * self.config.dt;
+        for (p, m) in self.poses.iter_mut().zip(&self.motions) {
+            *p = m.map_or(Pose::FIXED, |m| m.pose(t));
+        }
+    }
+
+    /// Gives wall `wall` a prescribed motion (`None`: fixed where it was built), a function of
+    /// the simulation time: set it before the first step, or expect the wall to jump to where
+    /// the motion puts it now. The lists are rebuilt before the next step.
+    pub fn set_wall_motion(&mut self, wall: usize, motion: Option<WallMotion>) -> Result<(), String> {
+        if wall >= self.walls.len() {
+            return Err(format!("there is no wall {wall} ({} walls)", self.walls.len()));
+        }
+        if let Some(m) = &motion {
+            motion::check(m)?;
+        }
+        self.motions[wall] = motion;
+        self.stale = true;
+        Ok(())
+    }
+
+    /// The load the particles put on each wall at the last force evaluation: force, and torque
+    /// about the wall's load point ([`Wall::load_point`] at its pose), summed in list order.
+    pub fn wall_loads(&self) -> Vec<WallLoad> {
+        let mut out: Vec<WallLoad> = (0..self.walls.len())
+            .map(|w| WallLoad {
+                point: self.walls[w].load_point(self.motions[w].as_ref(), &self.poses[w]),
+                force: Vec3::ZERO,
+                torque: Vec3::ZERO,
+            })
+            .collect();
+        let wl = &self.nb.walls;
+        for (k, &[i, w]) in wl.entries.iter().enumerate() {
+            let [f, t] = wl.load[k];
+            let o = &mut out[w as usize];
+            // what the particle gets, the wall gives back: −f at the particle's centre, −t
+            o.force -= f;
+            o.torque -= t + (self.particles.pos[i as usize] - o.point).cross(f);
+        }
+        out
+    }
+
+    /// Wall `wall`'s prescribed motion.
+    pub fn wall_motion(&self, wall: usize) -> Option<WallMotion> {
+        self.motions.get(wall).copied().flatten()
+    }
+
+    /// Where wall `wall` is at the current time ([`Pose::FIXED`] for a wall that never moves).
+    pub fn wall_pose(&self, wall: usize) -> Pose {
+        self.motions
+            .get(wall)
+            .copied()
+            .flatten()
+            .map_or(Pose::FIXED, |m| m.pose(self.time()))
     }
 
     /// After particles were added or removed between steps: rebuild the lists and evaluate the

@@ -89,6 +89,26 @@ impl Simulation {
                 c_wall = c_wall.min(t(m, r, self.pair_params.get(mi, w.material() as usize).yeff));
             }
         }
+        // the smallest spheres the streams will insert
+        for st in &self.streams {
+            let mi = st.spec.material as usize;
+            for &(si, _) in &st.spec.draw.shapes {
+                if !matches!(self.shapes.get(si as usize), Some(crate::shape::Shape::Sphere { .. })) {
+                    continue;
+                }
+                let one = crate::dist::Draw {
+                    shapes: vec![(si, 1.0)],
+                    diameter: st.spec.draw.diameter.clone(),
+                };
+                let r = crate::insert::smallest_radius(&one, &self.shapes);
+                let m = crate::particles::sphere_mass(r, self.materials[mi].density);
+                let t = |meff: Real, reff: Real, yeff: Real| 2.87 * (meff * meff / (reff * yeff * yeff)).powf(0.2);
+                c_pair = c_pair.min(t(0.5 * m, 0.5 * r, self.pair_params.get(mi, mi).yeff));
+                for w in &self.walls {
+                    c_wall = c_wall.min(t(m, r, self.pair_params.get(mi, w.material() as usize).yeff));
+                }
+            }
+        }
         let scale = ke + if hi > lo { mass * g.length() * (hi - lo) } else { 0.0 };
         self.monitor = Monitor {
             armed: !self.external && scale > 0.0,
@@ -118,9 +138,11 @@ impl Simulation {
                 e += hertz_energy(yeff, reff, delta);
             }
         }
-        for &[i, w] in &self.nb.walls.entries {
+        for (&[i, w], &f) in self.nb.walls.entries.iter().zip(&self.nb.walls.feature) {
             let (i, wall) = (i as usize, &self.walls[w as usize]);
-            let delta = p.radius[i] - wall.signed_distance(p.pos[i]);
+            let delta = wall
+                .feature_distance(&self.poses[w as usize], f, p.pos[i])
+                .map_or(0.0, |(d, _)| p.radius[i] - d);
             if !p.rigid[i] && delta > 0.0 {
                 let yeff = self
                     .pair_params
@@ -198,11 +220,13 @@ impl Simulation {
             v_pair = v_pair.max((p.vel[i] - p.vel[j]).dot(n));
         }
         let mut v_wall: Real = 0.0;
-        for &[i, w] in &self.nb.walls.entries {
+        for (&[i, w], &f) in self.nb.walls.entries.iter().zip(&self.nb.walls.feature) {
             let i = i as usize;
             if !p.rigid[i] {
-                let crate::wall::Wall::Plane { normal, .. } = &self.walls[w as usize];
-                v_wall = v_wall.max(-p.vel[i].dot(*normal));
+                let pose = &self.poses[w as usize];
+                if let Some((_, n)) = self.walls[w as usize].feature_distance(pose, f, p.pos[i]) {
+                    v_wall = v_wall.max(-(p.vel[i] - pose.velocity_at(p.pos[i])).dot(n));
+                }
             }
         }
         (v_pair, v_wall)

@@ -6,6 +6,7 @@ use crate::geometry::convex::{ClipScratch, NO_WITNESS};
 use crate::geometry::mesh_mesh;
 use crate::neighbor::CellGrid;
 use crate::shape::Shape;
+use crate::wall::Motion;
 use crate::Real;
 use std::collections::HashSet;
 
@@ -53,10 +54,38 @@ impl Simulation {
         self.kick.compute(&self.particles, self.config.dt);
         nb.grid.build(&self.particles.pos, cell);
         nb.pairs.build(&self.particles, &nb.grid, self.config.skin, &nb.saved);
+        let step = self.pos_step;
+        self.update_poses(step);
+        let nb = &mut self.nb;
         nb.walls
-            .build(&self.particles, &self.walls, self.config.skin, &nb.saved);
+            .build(&self.particles, &self.walls, &self.poses, self.config.skin, &nb.saved);
         nb.x_hold.clone_from(&self.particles.pos);
+        nb.last_build = step;
+        self.update_reach();
         self.counters.rebuilds += 1;
+    }
+
+    /// Each rotating wall's lever for the rebuild test, from the positions of the last rebuild:
+    /// the farthest corner of the wall from its axis, or the farthest point a particle reaches
+    /// before the next rebuild.
+    pub(super) fn update_reach(&mut self) {
+        let rmax = self.particles.radius.iter().copied().fold(0.0, Real::max);
+        let nb = &mut self.nb;
+        nb.reach.clear();
+        for (w, m) in self.walls.iter().zip(&self.motions) {
+            let r = match m.map(|m| m.motion) {
+                Some(Motion::Rotate { origin, axis, .. }) => {
+                    let far = nb
+                        .x_hold
+                        .iter()
+                        .map(|x| (*x - origin).reject_from_normalized(axis).length())
+                        .fold(0.0, Real::max);
+                    w.reach_from_axis(origin, axis).max(far + rmax + self.config.skin)
+                }
+                _ => 0.0,
+            };
+            nb.reach.push(r);
+        }
     }
 
     /// Pairs of particles that overlap by more than `tolerance` times the smaller radius (mesh

@@ -52,6 +52,8 @@ pub struct NeighborState {
     pub x_hold: Vec<Vec3>,
     /// Step of the last sort by cell.
     pub last_sort: u64,
+    /// Step whose positions the lists were built on (walls in motion: their poses then).
+    pub last_build: u64,
     /// Listed pairs, in list order.
     pub pairs: Vec<PairContact>,
     /// Listed wall entries, in list order.
@@ -80,6 +82,8 @@ pub struct SimState {
     pub stale: bool,
     /// What the run-time checks compare with.
     pub monitor: super::monitor::Monitor,
+    /// The streams' generators, insertions and counts, and the next id they give.
+    pub insertion: super::InsertionState,
 }
 
 /// Why a state does not fit this simulation.
@@ -104,6 +108,7 @@ impl Simulation {
             NeighborState {
                 x_hold: self.nb.x_hold.clone(),
                 last_sort: self.nb.last_sort,
+                last_build: self.nb.last_build,
                 pairs: (0..pl.pairs.len())
                     .map(|k| {
                         let [i, j] = pl.pairs[k];
@@ -126,7 +131,7 @@ impl Simulation {
                         WallContact {
                             id: p.id[i as usize],
                             wall: w,
-                            feature: 0,
+                            feature: wl.feature[k],
                             history: wl.hist[k],
                             active: wl.active[k],
                         }
@@ -144,6 +149,7 @@ impl Simulation {
             pending_removal: self.to_remove.clone(),
             stale: self.stale,
             monitor: self.monitor,
+            insertion: self.insertion.clone(),
         }
     }
 
@@ -195,6 +201,13 @@ impl Simulation {
                 ));
             }
         }
+        if s.insertion.streams.len() != self.streams.len() {
+            return err(format!(
+                "it has {} stream(s), the scene has {}",
+                s.insertion.streams.len(),
+                self.streams.len()
+            ));
+        }
         let index: HashMap<u64, u32> = p.id.iter().enumerate().map(|(k, &id)| (id, k as u32)).collect();
         if index.len() != n {
             return err("two particles share an id".into());
@@ -218,8 +231,13 @@ impl Simulation {
                 let mut walls = Vec::with_capacity(nb.walls.len());
                 for c in &nb.walls {
                     match index.get(&c.id) {
-                        Some(&i) if (c.wall as usize) < self.walls.len() && c.feature == 0 => {
-                            walls.push(([i, c.wall], *c))
+                        Some(&i)
+                            if self
+                                .walls
+                                .get(c.wall as usize)
+                                .is_some_and(|w| w.has_feature(c.feature)) =>
+                        {
+                            walls.push(([i, c.wall, c.feature], *c))
                         }
                         _ => return err(format!("the wall entry ({}, {}) does not fit the scene", c.id, c.wall)),
                     }
@@ -231,12 +249,14 @@ impl Simulation {
             }
         };
         self.step = s.step;
+        self.pos_step = s.step;
         self.particles = s.particles.clone();
         self.counters = s.counters;
         self.instability = s.instability.clone();
         self.to_remove = s.pending_removal.clone();
         self.stale = s.stale;
         self.monitor = s.monitor;
+        self.insertion = s.insertion.clone();
         self.index = None;
         self.external = p.ext_force.iter().chain(&p.ext_torque).any(|f| *f != Vec3::ZERO);
         self.initialized = lists.is_some();
@@ -245,15 +265,19 @@ impl Simulation {
             self.kick.compute(&self.particles, self.config.dt);
             self.nb.x_hold.clone_from(&nb.x_hold);
             self.nb.last_sort = nb.last_sort;
+            self.nb.last_build = nb.last_build;
+            self.update_reach();
             self.nb.pairs.restore(
                 &self.particles,
                 pairs
                     .iter()
                     .map(|(ij, c)| (*ij, c.history, c.touched, c.active, c.witness)),
             );
-            self.nb
-                .walls
-                .restore(&self.particles, walls.iter().map(|(iw, c)| (*iw, c.history, c.active)));
+            self.nb.walls.restore(
+                &self.particles,
+                &self.walls,
+                walls.iter().map(|(k, c)| ([k[0], k[1]], k[2], c.history, c.active)),
+            );
         }
         Ok(())
     }

@@ -1,7 +1,7 @@
 //! What a run reports about itself, apart from its state: counters, per-stage wall-clock time,
 //! the latest force evaluation's counts and the reason it was stopped as unstable.
 
-use crate::Real;
+use crate::{Real, Vec3};
 use std::time::Duration;
 
 /// Counts from the latest force evaluation.
@@ -52,3 +52,14 @@ pub struct StageTimers {
 
 /// Overlap beyond this fraction of the smaller radius means the run has blown up.
 pub const RUNAWAY_OVERLAP: Real = 0.5;
+
+/// The load on one wall: the force the particles put on it and its torque about `point`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WallLoad {
+    /// Where the torque is taken (world).
+    pub point: Vec3,
+    /// Force [N].
+    pub force: Vec3,
+    /// Torque about `point` [N m].
+    pub torque: Vec3,
+}

@@ -51,16 +51,24 @@ pub fn cube_stl(a: f64) -> String {
 /// An ASCII STL of the box [0,a]×[0,b]×[0,c] (`talus_core::mesh::primitives::cuboid`), outward
 /// triangles, or inward with `flip`; `drop` leaves out triangles by index.
 pub fn box_stl(a: f64, b: f64, c: f64, drop: &[usize], flip: bool) -> String {
-    let m = talus_core::mesh::primitives::cuboid(a, b, c);
+    let mut m = talus_core::mesh::primitives::cuboid(a, b, c);
+    m.triangles = m
+        .triangles
+        .iter()
+        .enumerate()
+        .filter(|(n, _)| !drop.contains(n))
+        .map(|(_, t)| if flip { [t[0], t[2], t[1]] } else { *t })
+        .collect();
+    mesh_stl(&m)
+}
+
+/// An ASCII STL of a triangle mesh as it is.
+pub fn mesh_stl(m: &talus_core::mesh::TriMesh) -> String {
     let mut out = String::from("solid box\n");
-    for (n, t) in m.triangles.iter().enumerate() {
-        if drop.contains(&n) {
-            continue;
-        }
-        let t = if flip { [t[0], t[2], t[1]] } else { *t };
+    for t in &m.triangles {
         out += "facet normal 0 0 0\nouter loop\n";
         for k in t {
-            let p = m.vertices[k as usize];
+            let p = m.vertices[*k as usize];
             out += &format!("vertex {} {} {}\n", p.x, p.y, p.z);
         }
         out += "endloop\nendfacet\n";

@@ -1,16 +1,19 @@
 //! Stage 3 of the step: contact forces by blocks of particles, then each block's body forces
 //! (gravity, external loads).
 
+mod walls;
+
 use super::{Simulation, StepStats, RUNAWAY_OVERLAP};
 use crate::contact::volumetric::{self, BodyState};
 use crate::contact::{hertz_mindlin, ContactOptions, History, PairForce};
 use crate::geometry::convex::{ClipScratch, ConvexPolyhedron};
-use crate::geometry::{mesh_mesh, mesh_plane, sphere_plane, sphere_sphere};
+use crate::geometry::sphere_trimesh::TriGeo;
+use crate::geometry::{mesh_mesh, sphere_sphere};
 use crate::material::PairTable;
 use crate::par;
 use crate::particles::Particles;
 use crate::shape::Shape;
-use crate::wall::Wall;
+use crate::wall::{Pose, Wall};
 use crate::{Real, Vec3};
 
 impl Simulation {
@@ -32,12 +35,14 @@ impl Simulation {
         // the accumulators start at zero: cleared by the drift that used them (or never
         // written before the first evaluation)
         debug_assert!(force.iter().chain(&torque).all(|f| *f == Vec3::ZERO));
+        self.update_poses(self.pos_step);
         let ctx = ForceCtx {
             p: &self.particles,
             shapes: &self.shapes,
             table: &self.pair_params,
             opt: self.config.contact,
             walls: &self.walls,
+            poses: &self.poses,
             dt: self.config.dt,
             update,
             lanes: self.lanes,
@@ -55,6 +60,8 @@ impl Simulation {
             block_start: &pl.block_start,
             block: pl.block(),
             walls: &wl.entries,
+            wall_feature: &wl.feature,
+            wall_geo: &wl.geo,
             wall_start: &wl.start,
             cross_start: &pl.cross_start,
             cross: &pl.cross,
@@ -71,6 +78,7 @@ impl Simulation {
             slot: &mut self.pair_buf,
             wall_hist: &mut wl.hist,
             wall_active: &mut wl.active,
+            wall_load: &mut wl.load,
             clip: &mut self.clip,
         };
         let block = lists.block;
@@ -169,6 +177,8 @@ struct Lists<'a> {
     /// Particles per block.
     block: usize,
     walls: &'a [[u32; 2]],
+    wall_feature: &'a [u32],
+    wall_geo: &'a [TriGeo],
     wall_start: &'a [u32],
     cross_start: &'a [u32],
     cross: &'a [u32],
@@ -188,6 +198,8 @@ struct BlockData<'a> {
     slot: &'a mut [PairForce],
     wall_hist: &'a mut [History],
     wall_active: &'a mut [bool],
+    /// Force and torque each wall entry put on its particle.
+    wall_load: &'a mut [[Vec3; 2]],
     /// One per block.
     clip: &'a mut [ClipScratch],
 }
@@ -206,6 +218,7 @@ impl<'a> BlockData<'a> {
             slot: self.slot,
             wall_hist: self.wall_hist,
             wall_active: self.wall_active,
+            wall_load: self.wall_load,
             clip: self.clip,
         }
     }
@@ -223,6 +236,7 @@ impl<'a> BlockData<'a> {
         let (s0, s1) = self.slot.split_at_mut(nk);
         let (wh0, wh1) = self.wall_hist.split_at_mut(nw);
         let (wa0, wa1) = self.wall_active.split_at_mut(nw);
+        let (wl0, wl1) = self.wall_load.split_at_mut(nw);
         let (c0, c1) = self.clip.split_at_mut(nb);
         (
             BlockData {
@@ -236,6 +250,7 @@ impl<'a> BlockData<'a> {
                 slot: s0,
                 wall_hist: wh0,
                 wall_active: wa0,
+                wall_load: wl0,
                 clip: c0,
             },
             BlockData {
@@ -249,6 +264,7 @@ impl<'a> BlockData<'a> {
                 slot: s1,
                 wall_hist: wh1,
                 wall_active: wa1,
+                wall_load: wl1,
                 clip: c1,
             },
         )
@@ -263,6 +279,8 @@ struct ForceCtx<'a> {
     table: &'a PairTable,
     opt: ContactOptions,
     walls: &'a [Wall],
+    /// Each wall's pose at the positions' time.
+    poses: &'a [Pose],
     dt: Real,
     update: bool,
     /// Sphere pairs go through the batched kernel (no mesh bodies in the run).
@@ -376,6 +394,7 @@ impl ForceCtx<'_> {
             slot,
             wall_hist,
             wall_active,
+            wall_load,
             clip,
         } = d;
         let chunk = PairChunk {
@@ -401,16 +420,44 @@ impl ForceCtx<'_> {
         });
         let (w0, w1) = (l.wall_start[base] as usize, l.wall_start[end] as usize);
         let mut wacc = Acc::default();
-        for (a, &[i, w]) in l.walls[w0..w1].iter().enumerate() {
+        let entries = &l.walls[w0..w1];
+        wall_load.fill([Vec3::ZERO; 2]);
+        let mut a = 0;
+        while a < entries.len() {
+            let [i, w] = entries[a];
             let i = i as usize;
-            match self.wall(i, w as usize, &mut wall_hist[a], &mut clip[0]) {
-                Some((f, t, delta)) => {
-                    wall_active[a] = true;
-                    force[i - base] += f;
-                    torque[i - base] += t;
-                    wacc.add(delta, delta / self.p.radius[i], w0 + a);
+            let mut sink = |k: usize, (f, t, delta): (Vec3, Vec3, Real)| {
+                force[i - base] += f;
+                torque[i - base] += t;
+                wall_load[k] = [f, t];
+                wacc.add(delta, delta / self.p.radius[i], w0 + k);
+            };
+            if let Wall::Mesh { mesh, material } = &self.walls[w as usize] {
+                // a sphere's triangles of one mesh, together (the hand-over reads them all)
+                let n = entries[a..].iter().take_while(|e| **e == [i as u32, w]).count();
+                let g = a..a + n;
+                let features = &l.wall_feature[w0 + a..w0 + a + n];
+                let geo = &l.wall_geo[w0 + a..w0 + a + n];
+                self.mesh_wall(
+                    i,
+                    mesh,
+                    &self.poses[w as usize],
+                    *material,
+                    (features, geo),
+                    &mut wall_hist[g.clone()],
+                    &mut wall_active[g],
+                    |k, c| sink(a + k, c),
+                );
+                a += n;
+            } else {
+                match self.wall(i, w as usize, &mut wall_hist[a], &mut clip[0]) {
+                    Some(c) => {
+                        wall_active[a] = true;
+                        sink(a, c);
+                    }
+                    None => wall_active[a] = false,
                 }
-                None => wall_active[a] = false,
+                a += 1;
             }
         }
         self.body_forces(base, end, force, torque);
@@ -617,53 +664,6 @@ impl ForceCtx<'_> {
         let f = hertz_mindlin::pair_force(par, &self.opt, &kin, w_rel, hist, self.dt, self.update);
         Some((f, kin.delta))
     }
-
-    /// One wall entry: `Some((force, torque, δ))` in contact; `None` ends its history (§7.2).
-    #[inline(always)]
-    fn wall(&self, i: usize, w: usize, hist: &mut History, clip: &mut ClipScratch) -> Option<(Vec3, Vec3, Real)> {
-        let p = self.p;
-        let Wall::Plane {
-            point,
-            normal,
-            material,
-        } = &self.walls[w];
-        let r = if p.rigid[i] {
-            mesh_wall(
-                p,
-                self.shapes,
-                self.table,
-                &self.opt,
-                i,
-                *point,
-                *normal,
-                *material,
-                hist,
-                clip,
-                self.dt,
-                self.update,
-            )
-        } else {
-            sphere_plane::kinematics(
-                p.pos[i],
-                p.radius[i],
-                p.mass[i],
-                p.vel[i],
-                p.omega[i],
-                *point,
-                *normal,
-                Vec3::ZERO,
-            )
-            .map(|(kin, roll)| {
-                let par = self.table.get(p.material[i] as usize, *material as usize);
-                let (f, t) = hertz_mindlin::wall_force(par, &self.opt, &kin, roll, hist, self.dt, self.update);
-                (f, t, kin.delta)
-            })
-        };
-        if r.is_none() {
-            *hist = History::default();
-        }
-        r
-    }
 }
 
 /// The convex body-frame polyhedron of particle `i`'s mesh shape.
@@ -724,51 +724,4 @@ fn mesh_pair(
         dt,
         update,
     ))
-}
-
-/// Volumetric contact of a mesh body with a plane wall: (force, torque, δ°).
-#[allow(clippy::too_many_arguments)]
-#[inline]
-fn mesh_wall(
-    p: &Particles,
-    shapes: &[Shape],
-    table: &PairTable,
-    opt: &ContactOptions,
-    i: usize,
-    point: Vec3,
-    normal: Vec3,
-    material: u32,
-    hist: &mut crate::contact::History,
-    clip: &mut ClipScratch,
-    dt: Real,
-    update: bool,
-) -> Option<(Vec3, Vec3, Real)> {
-    let a = convex_of(shapes, p, i)?;
-    // Most listed bodies are clear of the wall: a sphere about the centre of mass holding every
-    // vertex says so without rotating anything (a margin above round-off, so the exact test
-    // could only agree).
-    if normal.dot(p.pos[i] - point) > a.origin_radius * (1.0 + 1e-9) {
-        return None;
-    }
-    let g = mesh_plane::contact(a, p.pos[i], p.orient[i], point, normal, clip)?;
-    let par = table.get(p.material[i] as usize, material as usize);
-    let wall = BodyState {
-        x: g.centre,
-        v: Vec3::ZERO,
-        w: Vec3::ZERO,
-        m: Real::INFINITY,
-    };
-    let (f, delta) = volumetric::force(
-        par,
-        opt,
-        &g,
-        &body(p, i),
-        &wall,
-        curvature_of(shapes, p, i),
-        true,
-        hist,
-        dt,
-        update,
-    );
-    Some((f.force, f.torque_i, delta))
 }

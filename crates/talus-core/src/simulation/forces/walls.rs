@@ -1,0 +1,203 @@
+//! The wall part of stage 3: a particle against a plane (spheres by §7.1–7.3, mesh bodies by the
+//! volumetric law) and a sphere against the triangles of a wall mesh (§7.4, with LIGGGHTS's
+//! hand-over of history between coplanar triangles), each wall at its pose.
+
+use super::{body, convex_of, curvature_of, ForceCtx};
+use crate::contact::volumetric::{self, BodyState};
+use crate::contact::{hertz_mindlin, ContactOptions, History};
+use crate::geometry::convex::ClipScratch;
+use crate::geometry::sphere_trimesh::TriGeo;
+use crate::geometry::{mesh_plane, sphere_plane};
+use crate::material::PairTable;
+use crate::particles::Particles;
+use crate::shape::Shape;
+use crate::wall::{MeshWall, Pose, Wall};
+use crate::{Real, Vec3};
+
+impl ForceCtx<'_> {
+    /// One wall entry: `Some((force, torque, δ))` in contact; `None` ends its history (§7.2).
+    #[inline(always)]
+    pub(super) fn wall(
+        &self,
+        i: usize,
+        w: usize,
+        hist: &mut History,
+        clip: &mut ClipScratch,
+    ) -> Option<(Vec3, Vec3, Real)> {
+        let p = self.p;
+        let Wall::Plane {
+            point,
+            normal,
+            material,
+        } = &self.walls[w]
+        else {
+            return None; // mesh walls go through `mesh_wall`
+        };
+        let pose = &self.poses[w];
+        let (point, normal) = (&pose.to_world(*point), &pose.turn(*normal));
+        let r = if p.rigid[i] {
+            mesh_wall(
+                p,
+                self.shapes,
+                self.table,
+                &self.opt,
+                i,
+                (*point, *normal, pose),
+                *material,
+                hist,
+                clip,
+                self.dt,
+                self.update,
+            )
+        } else {
+            // the plane's point under the centre moves with the wall
+            let x = p.pos[i];
+            let v_wall = pose.velocity_at(x - *normal * (x - *point).dot(*normal));
+            sphere_plane::kinematics(
+                p.pos[i],
+                p.radius[i],
+                p.mass[i],
+                p.vel[i],
+                p.omega[i],
+                *point,
+                *normal,
+                v_wall,
+            )
+            .map(|(kin, roll)| {
+                let par = self.table.get(p.material[i] as usize, *material as usize);
+                let (f, t) = hertz_mindlin::wall_force(par, &self.opt, &kin, roll, hist, self.dt, self.update);
+                (f, t, kin.delta)
+            })
+        };
+        if r.is_none() {
+            *hist = History::default();
+        }
+        r
+    }
+
+    /// Sphere `i` against the listed triangles `features` of a wall mesh (ascending), with
+    /// their histories and flags: `sink(k, (force, torque, δ))` for each triangle k in contact.
+    /// LIGGGHTS's rules (docs/sphere-physics.md §7.4 step 4): a contact that was active keeps
+    /// its history; a new one is skipped when a coplanar neighbour (sharing a corner) already
+    /// made contact in this evaluation, and otherwise starts from the history of a coplanar
+    /// neighbour that was in contact at the last evaluation (the last one listed), so that the
+    /// shear carries over as the sphere crosses from triangle to triangle; a triangle out of
+    /// contact ends its history, once every triangle has been seen.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    pub(super) fn mesh_wall(
+        &self,
+        i: usize,
+        mesh: &MeshWall,
+        pose: &Pose,
+        material: u32,
+        (features, geo): (&[u32], &[TriGeo]),
+        hist: &mut [History],
+        active: &mut [bool],
+        mut sink: impl FnMut(usize, (Vec3, Vec3, Real)),
+    ) {
+        let p = self.p;
+        let r = p.radius[i];
+        // the wall as built, the sphere where the wall's motion puts it
+        let x = pose.to_reference(p.pos[i]);
+        let n = features.len();
+        let mut was_buf = [false; 32];
+        let heap;
+        let was: &[bool] = if n <= was_buf.len() {
+            was_buf[..n].copy_from_slice(active);
+            &was_buf[..n]
+        } else {
+            heap = active.to_vec();
+            &heap
+        };
+        let surf = &mesh.surface;
+        for k in 0..n {
+            let t = features[k] as usize;
+            active[k] = false;
+            // a triangle inside a flat region from the list's copy, others from the mesh
+            let q = if geo[k].interior {
+                geo[k].face_point(x)
+            } else {
+                surf.nearest(t, x).map(|(_, q)| q)
+            };
+            let Some(q) = q else {
+                continue;
+            };
+            let dref = x - q;
+            let s = dref.length();
+            if s > r {
+                continue;
+            }
+            if !was[k] {
+                let flat = surf.coplanar_node_neighbours(t);
+                let near = |m: usize| flat.binary_search(&features[m]).is_ok();
+                if (0..k).any(|m| active[m] && near(m)) {
+                    continue;
+                }
+                hist[k] = (0..n)
+                    .rev()
+                    .find(|&m| m != k && was[m] && near(m))
+                    .map_or(History::default(), |m| hist[m]);
+            }
+            active[k] = true;
+            // the face normal, towards the centre, for a centre on the surface
+            let nt = surf.normal[t];
+            let normal = pose.turn(if nt.dot(dref) < 0.0 { -nt } else { nt });
+            let dvec = pose.turn(dref);
+            let v_wall = pose.velocity_at(p.pos[i] - dvec);
+            let (kin, roll) = sphere_plane::surface(r, p.mass[i], p.vel[i], p.omega[i], s, dvec, normal, v_wall);
+            let par = self.table.get(p.material[i] as usize, material as usize);
+            let (f, tq) = hertz_mindlin::wall_force(par, &self.opt, &kin, roll, &mut hist[k], self.dt, self.update);
+            sink(k, (f, tq, kin.delta));
+        }
+        for (h, _) in hist.iter_mut().zip(active.iter()).filter(|(_, a)| !**a) {
+            *h = History::default();
+        }
+    }
+}
+
+/// Volumetric contact of a mesh body with a plane wall: (force, torque, δ°).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn mesh_wall(
+    p: &Particles,
+    shapes: &[Shape],
+    table: &PairTable,
+    opt: &ContactOptions,
+    i: usize,
+    (point, normal, pose): (Vec3, Vec3, &Pose),
+    material: u32,
+    hist: &mut crate::contact::History,
+    clip: &mut ClipScratch,
+    dt: Real,
+    update: bool,
+) -> Option<(Vec3, Vec3, Real)> {
+    let a = convex_of(shapes, p, i)?;
+    // Most listed bodies are clear of the wall: a sphere about the centre of mass holding every
+    // vertex says so without rotating anything (a margin above round-off, so the exact test
+    // could only agree).
+    if normal.dot(p.pos[i] - point) > a.origin_radius * (1.0 + 1e-9) {
+        return None;
+    }
+    let g = mesh_plane::contact(a, p.pos[i], p.orient[i], point, normal, clip)?;
+    let par = table.get(p.material[i] as usize, material as usize);
+    let wall = BodyState {
+        x: g.centre,
+        v: pose.velocity_at(g.centre),
+        w: pose.omega,
+        m: Real::INFINITY,
+    };
+    let (f, delta) = volumetric::force(
+        par,
+        opt,
+        &g,
+        &body(p, i),
+        &wall,
+        curvature_of(shapes, p, i),
+        true,
+        hist,
+        dt,
+        update,
+    );
+    Some((f.force, f.torque_i, delta))
+}

@@ -23,7 +23,7 @@ diameter = 0.003
 [shapes.ico]
 kind = "mesh"
 file = "ico.stl"
-scale = 0.004
+scale = 3.0
 "#;
 
 const BALLS: &str = r#"
@@ -82,6 +82,71 @@ fn spheres_poured_into_an_stl_tray_stay_in_it_and_settle() {
         head.contains("NumberOfPoints=\"8\"") && head.contains("NumberOfPolys=\"10\""),
         "the tray's 8 corners and 10 triangles: {head}"
     );
+}
+
+/// The icosahedra pack of the tray test: mesh particles against the wall mesh.
+const ICOS: &str = r#"
+[particles.icos]
+kind = "pack"
+region = { box = { min = [0.0035, 0.0035, 0.0035], max = [0.0165, 0.0265, 0.0165] } }
+count = 8
+shape = "ico"
+material = "glass"
+seed = 3
+"#;
+
+#[test]
+fn icosahedra_poured_into_an_stl_tray_stay_in_it_and_settle() {
+    let d = setup("tray_icos");
+    std::fs::write(d.join("scene.toml"), format!("{HEAD}{ICOS}{}", tray(""))).unwrap();
+    let out = d.join("out");
+    let o = run(&[
+        "run",
+        d.join("scene.toml").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "simulation.end_time=0.5",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(summary(&out)["status"], "completed");
+    let fin = std::fs::read_to_string(out.join("final.csv")).unwrap();
+    let mut n = 0;
+    for l in fin.lines().skip(1) {
+        let f: Vec<f64> = l.split(',').skip(3).take(6).map(|x| x.parse().unwrap()).collect();
+        let (x, v) = ([f[0], f[1], f[2]], [f[3], f[4], f[5]]);
+        // inside the tray by most of the inradius (2.4 mm at this scale)
+        for (k, hi) in [0.02, 0.03, 0.02].into_iter().enumerate() {
+            assert!(x[k] > 0.002 && x[k] < hi - 0.002, "{l}");
+        }
+        assert!(v.iter().map(|c| c * c).sum::<f64>().sqrt() < 0.05, "settling: {l}");
+        n += 1;
+    }
+    assert_eq!(n, 8);
+    let loads = std::fs::read_to_string(out.join("walls.csv")).unwrap();
+    let last: Vec<f64> = loads
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .skip(3)
+        .take(3)
+        .map(|x| x.parse().unwrap())
+        .collect();
+    // at rest, the tray carries the icosahedra's weight: 8 × ρ V g
+    let weight = 8.0 * 2500.0 * ico_volume(0.003) * 9.81;
+    assert!(
+        (last[1] + weight).abs() < 0.05 * weight,
+        "tray load {last:?} against weight {weight:e}"
+    );
+}
+
+/// The volume of a regular icosahedron of circumradius `r`: 5 (3 + √5) a³ / 12, edge
+/// a = r / sin(2π/5).
+fn ico_volume(r: f64) -> f64 {
+    let a = r / (2.0 * std::f64::consts::PI / 5.0).sin();
+    5.0 * (3.0 + 5f64.sqrt()) * a * a * a / 12.0
 }
 
 #[test]
@@ -171,13 +236,6 @@ fn bad_wall_meshes_are_refused_with_the_key() {
         (
             format!("{BALLS}[walls.tray]\nkind = \"mesh\"\nfile = \"tray.stl\"\nmaterial = \"steel\"\n"),
             "walls.tray.material",
-        ),
-        (
-            format!(
-                "[particles.icos]\nkind = \"pack\"\nregion = {{ box = {{ min = [0.004, 0.004, 0.004], max = [0.016, 0.026, 0.016] }} }}\ncount = 5\nshape = \"ico\"\nmaterial = \"glass\"\n{}",
-                tray("")
-            ),
-            "mesh particles against wall meshes",
         ),
     ];
     for (k, (body, want)) in cases.iter().enumerate() {

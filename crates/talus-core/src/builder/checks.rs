@@ -88,20 +88,6 @@ pub fn shapes_supported(b: &SceneBuilder, parts: &[Part], warnings: &mut Vec<Str
             "model the spheres as mesh particles too (e.g. shapes/polyhedron.stl, a 320-face sphere, with curvature_factor = 0.55), or split the scene",
         ));
     }
-    if has_meshes {
-        for (w, wall) in b.walls.iter().enumerate() {
-            if matches!(wall, crate::wall::Wall::Mesh { .. }) {
-                e.push(BuildError::new(
-                    format!("walls.{}", b.wall_names[w]),
-                    format!(
-                        "wall '{}' is a mesh, and mesh particles against wall meshes are not modelled yet",
-                        b.wall_names[w]
-                    ),
-                    "use plane walls with mesh particles (wall meshes work with spheres)",
-                ));
-            }
-        }
-    }
     e
 }
 
@@ -127,14 +113,18 @@ pub fn placement(b: &SceneBuilder, parts: &[Part], groups: &[usize]) -> Vec<Buil
             _ => (None, p.radius, OVERLAP_TOLERANCE),
         };
         for (w, wall) in b.walls.iter().enumerate() {
-            let d = match mesh {
-                Some(m) => m
+            let d = match (mesh, wall) {
+                (Some(m), crate::wall::Wall::Mesh { mesh: mw, .. }) => {
+                    let points: Vec<_> = m.body_mesh.vertices.iter().map(|v| p.pos + p.orient * *v).collect();
+                    mw.depth_behind(p.pos, p.radius, &points)
+                }
+                (Some(m), _) => m
                     .body_mesh
                     .vertices
                     .iter()
                     .map(|v| -wall.signed_distance(p.pos + p.orient * *v))
                     .fold(Real::NEG_INFINITY, Real::max),
-                None => p.radius - wall.signed_distance(p.pos),
+                (None, _) => p.radius - wall.signed_distance(p.pos),
             };
             if d > tol * size {
                 e.push(BuildError::new(

@@ -295,9 +295,8 @@ impl WallList {
     }
 
     /// Lists every particle within `r + skin` of each plane (or behind it), and each triangle
-    /// of a mesh wall within `r + skin` of a sphere, and restores saved histories. Mesh
-    /// particles are listed against planes only (the builder refuses them with wall meshes);
-    /// fixed particles against planes only (a fixed sphere on a wall mesh feels nothing that
+    /// of a mesh wall within `r + skin` of a sphere (each flat patch with a triangle in reach of
+    /// a mesh particle), and restores saved histories. Fixed particles against planes only (a fixed sphere on a wall mesh feels nothing that
     /// moves anything, and would cost a triangle test per step).
     pub fn build(&mut self, p: &Particles, walls: &[Wall], poses: &[Pose], skin: Real, saved: &SavedHistory) {
         self.entries.clear();
@@ -331,6 +330,21 @@ impl WallList {
                             {
                                 self.push(p, saved, i, w, t, mesh.surface.geo(t as usize));
                             }
+                        }
+                    }
+                    Wall::Mesh { mesh, .. } if !p.fixed[i] => {
+                        // a mesh body: one entry per flat patch in reach, the feature its
+                        // lowest triangle (the force stage finds the patch's triangles)
+                        mesh.tree.within(x, reach, &mut near);
+                        let mut patches: Vec<u32> = near
+                            .iter()
+                            .filter(|&&t| mesh.surface.distance_squared(t as usize, x) <= reach * reach)
+                            .map(|&t| mesh.patch[t as usize])
+                            .collect();
+                        patches.sort_unstable();
+                        patches.dedup();
+                        for f in patches {
+                            self.push(p, saved, i, w, f, TriGeo::default());
                         }
                     }
                     Wall::Mesh { .. } => {}
@@ -369,7 +383,8 @@ impl WallList {
         for (e, f, h, a) in entries {
             self.load.push([Vec3::ZERO; 2]);
             self.geo.push(match &walls[e[1] as usize] {
-                Wall::Mesh { mesh, .. } => mesh.surface.geo(f as usize),
+                Wall::Mesh { mesh, .. } if !p.rigid[e[0] as usize] => mesh.surface.geo(f as usize),
+                Wall::Mesh { .. } => TriGeo::default(),
                 Wall::Plane { .. } => TriGeo::default(),
             });
             self.entries.push(e);

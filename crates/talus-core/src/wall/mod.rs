@@ -65,6 +65,9 @@ pub struct MeshWall {
     pub surface: SurfaceMesh,
     /// Which triangles come near a point.
     pub tree: TriTree,
+    /// Each triangle's flat patch (the triangles joined to it across coplanar edges), named by
+    /// its lowest triangle: mesh particles make one contact per patch they touch.
+    pub patch: Vec<u32>,
 }
 
 impl MeshWall {
@@ -87,7 +90,29 @@ impl MeshWall {
         };
         let surface = SurfaceMesh::new(&sorted, curvature, crate::geometry::sphere_trimesh::PRECISION);
         let tree = TriTree::new(&surface.nodes, &surface.tris, |t| surface.degenerate(t));
-        MeshWall { surface, tree }
+        let patch = patches(&surface);
+        MeshWall { surface, tree, patch }
+    }
+
+    /// How far the deepest of `points` lies behind the surface as seen from `centre`: over the
+    /// triangles within `reach` of `centre`, the distance to a triangle's plane of each point
+    /// on the plane's other side whose foot lies in the triangle (0 when none does).
+    pub fn depth_behind(&self, centre: Vec3, reach: Real, points: &[Vec3]) -> Real {
+        let mut near = Vec::new();
+        self.tree.within(centre, reach, &mut near);
+        let mut depth: Real = 0.0;
+        for &t in &near {
+            let (t, n) = (t as usize, self.surface.normal[t as usize]);
+            let a = self.surface.nodes[self.surface.tris[t][0] as usize];
+            let s = n.dot(centre - a);
+            for &v in points {
+                let h = n.dot(v - a);
+                if h * s < 0.0 && self.surface.distance_squared(t, v) <= h * h * (1.0 + 1e-12) {
+                    depth = depth.max(h.abs());
+                }
+            }
+        }
+        depth
     }
 
     /// The distance from `x` to the nearest point of the surface (infinite without triangles).
@@ -96,6 +121,31 @@ impl MeshWall {
             .nearest(x, |t| self.surface.distance_squared(t, x))
             .map_or(Real::INFINITY, |(d2, _)| d2.sqrt())
     }
+}
+
+/// The flat patch of each triangle: the lowest triangle joined to it through coplanar edges
+/// (union–find, each root the lowest index of its set).
+fn patches(surface: &SurfaceMesh) -> Vec<u32> {
+    let mut root: Vec<u32> = (0..surface.tris.len() as u32).collect();
+    fn find(root: &mut [u32], mut t: u32) -> u32 {
+        while root[t as usize] != t {
+            let up = root[root[t as usize] as usize];
+            root[t as usize] = up;
+            t = up;
+        }
+        t
+    }
+    for t in 0..surface.tris.len() {
+        for k in 0..3 {
+            let o = surface.neighbour[t][k];
+            if surface.coplanar[t][k] && o != u32::MAX {
+                let (a, b) = (find(&mut root, t as u32), find(&mut root, o));
+                let (lo, hi) = (a.min(b), a.max(b));
+                root[hi as usize] = lo;
+            }
+        }
+    }
+    (0..surface.tris.len() as u32).map(|t| find(&mut root, t)).collect()
 }
 
 impl Wall {

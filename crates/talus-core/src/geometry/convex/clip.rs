@@ -106,9 +106,20 @@ impl ClipScratch {
 
     /// Clips the current polyhedron by a plane n·x = o of the cutting body (keeping n·x ≤ o).
     pub(super) fn clip(&mut self, n: Vec3, o: Real, eps: Real) -> Clip {
+        self.clip_weighted(n, o, eps, 1.0 - self.wy, true)
+    }
+
+    /// Clips the current polyhedron by a plane n·x = o that bounds the region but is no
+    /// contact surface (the sides of the prism over a wall triangle): its cut face weighs as
+    /// the clipped body's own faces in S, and faces lying in it are not shared.
+    pub(super) fn clip_side(&mut self, n: Vec3, o: Real, eps: Real) -> Clip {
+        self.clip_weighted(n, o, eps, self.wy, false)
+    }
+
+    fn clip_weighted(&mut self, n: Vec3, o: Real, eps: Real, weight: Real, share: bool) -> Clip {
         let (n_in, n_out) = Self::distances(&mut self.d, self.g.pos(), n, o, eps);
         if n_out == 0 {
-            if n_in < self.g.nv {
+            if share && n_in < self.g.nv {
                 self.mark_shared(n);
             }
             return Clip::Unchanged;
@@ -120,7 +131,7 @@ impl ClipScratch {
         self.tab.push(FacePlane {
             normal: n,
             offset: o,
-            weight: 1.0 - self.wy,
+            weight,
         });
         let _walked = cut(
             Src::of_graph(&self.g),

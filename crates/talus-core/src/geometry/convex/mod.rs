@@ -159,6 +159,41 @@ pub fn overlap_planes(a: &ConvexPolyhedron, planes: &[(Vec3, Real)], scratch: &m
     scratch.integrate()
 }
 
+/// Overlap of a convex polyhedron (in its frame) with the solid half-space {x : n·x < d} inside
+/// the prism {x : mₖ·x ≤ eₖ} of `sides` (the part of a body behind one wall triangle; `n` and
+/// every mₖ unit, in the same frame): S is the cap on the half-space's plane only, the prism's
+/// sides being no contact surface. When no side cuts the piece, the result is
+/// [`overlap_halfspace`]'s, bit for bit.
+pub fn overlap_halfspace_prism(
+    a: &ConvexPolyhedron,
+    n: Vec3,
+    d: Real,
+    sides: &[(Vec3, Real)],
+    scratch: &mut ClipScratch,
+) -> Option<Overlap> {
+    let eps = CLIP_TOLERANCE * a.bounding_radius;
+    // a side the body lies wholly beyond leaves nothing, without clipping
+    if sides
+        .iter()
+        .any(|&(m, e)| m.dot(a.centre) - e - a.bounding_radius > -eps)
+    {
+        return None;
+    }
+    if !scratch.clip_halfspace(a, n, d) {
+        return None;
+    }
+    for &(m, e) in sides {
+        // a side clear of the whole body cuts nothing
+        if m.dot(a.centre) - e + a.bounding_radius < -eps {
+            continue;
+        }
+        if matches!(scratch.clip_side(m, e, eps), clip::Clip::Empty) {
+            return None;
+        }
+    }
+    scratch.integrate()
+}
+
 /// Overlap of a convex polyhedron (in its frame) with the solid half-space {x : n·x < d} (`n`
 /// unit, given in the same frame): P is the part of the body in the half-space, S = (cap area) ×
 /// n. `scratch`: the caller's working space (see [`ClipScratch`]).

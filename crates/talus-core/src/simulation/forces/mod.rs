@@ -432,7 +432,22 @@ impl ForceCtx<'_> {
                 wall_load[k] = [f, t];
                 wacc.add(delta, delta / self.p.radius[i], w0 + k);
             };
-            if let Wall::Mesh { mesh, material } = &self.walls[w as usize] {
+            if let (Wall::Mesh { mesh, material }, true) = (&self.walls[w as usize], self.p.rigid[i]) {
+                // a mesh body's patches of one mesh, together (one search of the mesh's tree)
+                let n = entries[a..].iter().take_while(|e| **e == [i as u32, w]).count();
+                let g = a..a + n;
+                self.body_mesh_wall(
+                    i,
+                    mesh,
+                    &self.poses[w as usize],
+                    *material,
+                    &l.wall_feature[w0 + a..w0 + a + n],
+                    (&mut wall_hist[g.clone()], &mut wall_active[g]),
+                    &mut clip[0],
+                    |k, c| sink(a + k, c),
+                );
+                a += n;
+            } else if let Wall::Mesh { mesh, material } = &self.walls[w as usize] {
                 // a sphere's triangles of one mesh, together (the hand-over reads them all)
                 let n = entries[a..].iter().take_while(|e| **e == [i as u32, w]).count();
                 let g = a..a + n;

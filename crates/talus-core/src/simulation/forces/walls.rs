@@ -7,7 +7,7 @@ use crate::contact::volumetric::{self, BodyState};
 use crate::contact::{hertz_mindlin, ContactOptions, History};
 use crate::geometry::convex::ClipScratch;
 use crate::geometry::sphere_trimesh::TriGeo;
-use crate::geometry::{mesh_plane, sphere_plane};
+use crate::geometry::{mesh_plane, mesh_triangle, sphere_plane, VolumeContact};
 use crate::material::PairTable;
 use crate::particles::Particles;
 use crate::shape::Shape;
@@ -154,6 +154,67 @@ impl ForceCtx<'_> {
             *h = History::default();
         }
     }
+
+    /// Mesh body `i` against the listed flat patches `patches` (ascending, each named by its
+    /// lowest triangle) of a wall mesh, with their histories and flags: one volumetric contact
+    /// per patch, its pieces behind each of the patch's triangles summed
+    /// (`geometry::mesh_triangle`), and `sink(k, (force, torque, δ°))` for each patch k in
+    /// contact. A patch out of contact ends its history.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    pub(super) fn body_mesh_wall(
+        &self,
+        i: usize,
+        mesh: &MeshWall,
+        pose: &Pose,
+        material: u32,
+        patches: &[u32],
+        (hist, active): (&mut [History], &mut [bool]),
+        clip: &mut ClipScratch,
+        mut sink: impl FnMut(usize, (Vec3, Vec3, Real)),
+    ) {
+        let p = self.p;
+        active.fill(false);
+        let Some(a) = convex_of(self.shapes, p, i) else {
+            hist.fill(History::default());
+            return;
+        };
+        // the wall as built, the body where the wall's motion puts it; every triangle whose
+        // prism reaches the body's part behind its plane lies within the body's radius
+        let x = p.pos[i];
+        let reach = a.origin_radius * (1.0 + 1e-9);
+        let mut near = Vec::new();
+        mesh.tree.within(pose.to_reference(x), reach, &mut near);
+        let surf = &mesh.surface;
+        for (k, &patch) in patches.iter().enumerate() {
+            let pieces = near
+                .iter()
+                .filter(|&&t| mesh.patch[t as usize] == patch)
+                .filter_map(|&t| {
+                    let corners = surf.tris[t as usize].map(|c| pose.to_world(surf.nodes[c as usize]));
+                    mesh_triangle::contact(a, x, p.orient[i], corners, pose.turn(surf.normal[t as usize]), clip)
+                });
+            match mesh_triangle::combine(pieces) {
+                Some(g) => {
+                    active[k] = true;
+                    let c = body_wall_force(
+                        p,
+                        self.shapes,
+                        self.table,
+                        &self.opt,
+                        i,
+                        &g,
+                        (pose, material),
+                        &mut hist[k],
+                        self.dt,
+                        self.update,
+                    );
+                    sink(k, c);
+                }
+                None => hist[k] = History::default(),
+            }
+        }
+    }
 }
 
 /// Volumetric contact of a mesh body with a plane wall: (force, torque, δ°).
@@ -180,6 +241,36 @@ fn mesh_wall(
         return None;
     }
     let g = mesh_plane::contact(a, p.pos[i], p.orient[i], point, normal, clip)?;
+    Some(body_wall_force(
+        p,
+        shapes,
+        table,
+        opt,
+        i,
+        &g,
+        (pose, material),
+        hist,
+        dt,
+        update,
+    ))
+}
+
+/// The volumetric law for mesh body `i` against a wall (at `pose`, of `material`) over the
+/// overlap `g`: (force, torque, δ°).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn body_wall_force(
+    p: &Particles,
+    shapes: &[Shape],
+    table: &PairTable,
+    opt: &ContactOptions,
+    i: usize,
+    g: &VolumeContact,
+    (pose, material): (&Pose, u32),
+    hist: &mut History,
+    dt: Real,
+    update: bool,
+) -> (Vec3, Vec3, Real) {
     let par = table.get(p.material[i] as usize, material as usize);
     let wall = BodyState {
         x: g.centre,
@@ -190,7 +281,7 @@ fn mesh_wall(
     let (f, delta) = volumetric::force(
         par,
         opt,
-        &g,
+        g,
         &body(p, i),
         &wall,
         curvature_of(shapes, p, i),
@@ -199,5 +290,5 @@ fn mesh_wall(
         dt,
         update,
     );
-    Some((f.force, f.torque_i, delta))
+    (f.force, f.torque_i, delta)
 }

@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """The rotating-drum example's inputs: drum.stl (a closed cylinder of radius 0.1 m and length
 0.012 m about the z axis, 120 segments, end caps included), and the initial spheres, a jittered
-cubic lattice filling the drum up to 0.35 R above its axis (about half once settled) (drum.csv for Talus, drum.data for LIGGGHTS).
+cubic lattice filling the drum up to 0.35 R above its axis (about half once settled) (drum.csv for Talus, drum.data for LIGGGHTS),
+and the icosahedra of the same volume (drum_icos.csv: a randomly turned cubic lattice of their
+circumscribed spheres filling the whole drum, 0.43 of it once settled).
 Usage: python3 make_drum.py [--seed 1]"""
 import argparse, math, random
 
@@ -47,6 +49,38 @@ def spheres(seed):
         j += 1
     return out
 
+def icosahedron_scale():
+    """The circumradius (in mm: shapes/icosahedron.stl has circumradius 1 mm, so this is its
+    scale) of the regular icosahedron of the sphere's volume, pi D^3 / 6."""
+    # V = 5 (3 + sqrt 5) a^3 / 12 with edge a = r / sin(2 pi / 5)
+    per_r3 = 5.0 * (3.0 + math.sqrt(5.0)) / 12.0 / math.sin(2.0 * math.pi / 5.0) ** 3
+    return 1e3 * (math.pi * D ** 3 / 6.0 / per_r3) ** (1.0 / 3.0)
+
+def icosahedra(seed):
+    rng = random.Random(seed)
+    rc = 1e-3 * icosahedron_scale()
+    s = 1.03 * 2.0 * rc
+    out = []
+    nz = int((L - 2.0 * rc) / s) + 1
+    z0 = 0.5 * (L - (nz - 1) * s)
+    reach = R - 1.1 * rc
+    j = 0
+    while True:
+        y = -reach + j * s
+        if y > reach:
+            break
+        half = math.sqrt(max(0.0, reach * reach - y * y))
+        i = 0
+        while -half + i * s <= half:
+            for k in range(nz):
+                # a uniformly random rotation: a normalised 4-vector of Gaussians
+                q = [rng.gauss(0.0, 1.0) for _ in range(4)]
+                n = math.sqrt(sum(c * c for c in q))
+                out.append((-half + i * s, y, z0 + k * s) + tuple(c / n for c in q))
+            i += 1
+        j += 1
+    return out
+
 if __name__ == "__main__":
     ap = argparse.ArgumentParser()
     ap.add_argument("--seed", type=int, default=1)
@@ -64,3 +98,9 @@ if __name__ == "__main__":
         for n, p in enumerate(pts, 1):
             f.write("%d 1 %.9g %.9g %.9g %.9g %.9g\n" % ((n, D, rho) + p))
     print(len(pts), "spheres")
+    icos = icosahedra(seed)
+    with open("drum_icos.csv", "w") as f:
+        f.write("id,x,y,z,qw,qx,qy,qz\n")
+        for n, p in enumerate(icos, 1):
+            f.write("%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n" % ((n,) + p))
+    print(len(icos), "icosahedra of scale %.6f (circumradius in mm)" % icosahedron_scale())

@@ -121,6 +121,48 @@ fn a_sphere_rolling_across_many_triangles_is_the_plane() {
     }
 }
 
+/// A sphere rolling on a flat mesh past a fin (a separate upright quad, in its reach but never
+/// touched): where the fin is near, the list holds the floor's triangles, elsewhere the floor
+/// as one flat patch, and the history passes between the two forms at the rebuilds. The plane's
+/// result throughout.
+#[test]
+fn a_sphere_rolling_past_a_fin_is_the_plane() {
+    let th: f64 = 15f64.to_radians();
+    let g = Vec3::new(th.sin(), -th.cos(), 0.0) * 9.81;
+    let r = 0.005;
+    let floor = flat_grid(0.05, 100, |i, k| (i + 2 * k) % 3 == 0);
+    let mut mesh = floor.clone();
+    let base = mesh.vertices.len() as u32;
+    let zf = r + 0.0005;
+    mesh.vertices.extend([
+        Vec3::new(0.0, 0.0, zf),
+        Vec3::new(0.01, 0.0, zf),
+        Vec3::new(0.01, 0.008, zf),
+        Vec3::new(0.0, 0.008, zf),
+    ]);
+    mesh.triangles
+        .extend([[base, base + 1, base + 2], [base, base + 2, base + 3]]);
+    for mu in [0.5, 0.1] {
+        let start = [sphere(1, Vec3::new(-0.012, r, 0.0), Vec3::new(0.05, 0.0, 0.0), r)];
+        let mut plane = sim(g, &start, vec![Wall::plane(Vec3::ZERO, Vec3::Y, 1)], mu, 0.0);
+        let mut flat = sim(g, &start, vec![Wall::mesh(&mesh, CURVATURE, 1)], mu, 0.0);
+        let d = max_rel_diff(&mut plane, &mut flat, 200_000, 50);
+        let (cp, cm) = (plane.counters().candidate_checks, flat.counters().candidate_checks);
+        let x = flat.particles().pos[0].x;
+        println!(
+            "mu {mu}: {d:.3e} of the peaks, ends at x = {x:.4}, wall entries tested {cm} against the plane's {cp}"
+        );
+        assert!(x > 0.02, "it rolled past the fin: x = {x}");
+        assert!(cm > cp + 1000, "the fin's neighbourhood lists triangles");
+        // without the fin, the floor is one entry all the way, as the plane
+        let mut bare = sim(g, &start, vec![Wall::mesh(&floor, CURVATURE, 1)], mu, 0.0);
+        bare.advance(200_000);
+        assert_eq!(bare.counters().candidate_checks, cp, "the bare floor is one entry");
+        assert_eq!(bare.particles().pos, flat.particles().pos);
+        assert!(d < 1e-9, "mu {mu}: the mesh differs from the plane by {d:.3e}");
+    }
+}
+
 #[test]
 fn box_edges_and_corners_push_along_the_nearest_point() {
     // the unit box scaled to 0.02 m; a sphere dropped onto its top edge and onto a corner

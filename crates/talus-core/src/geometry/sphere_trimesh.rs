@@ -115,6 +115,18 @@ impl TriGeo {
         (l1, l2, q)
     }
 
+    /// Corner 0 and the unit normal: the triangle's plane.
+    #[inline]
+    pub fn plane(&self) -> (Vec3, Vec3) {
+        (self.a, self.n)
+    }
+
+    /// The foot of `x` on the triangle's plane (as [`Self::face_point`] computes it).
+    #[inline]
+    pub fn plane_point(&self, x: Vec3) -> Vec3 {
+        x - self.n * (x - self.a).dot(self.n)
+    }
+
     /// For a triangle inside a flat region: the foot of `x` on its face when it lies inside
     /// (the face contact point), else `None` (its edges and corners do not count).
     #[inline]
@@ -225,6 +237,23 @@ impl SurfaceMesh {
         let a = self.nodes[self.tris[t][0] as usize];
         let foot = x - self.normal[t] * (x - a).dot(self.normal[t]);
         self.distance_squared(t, foot) <= margin * margin
+    }
+
+    /// Whether every active edge and corner of triangle `t` lies farther than `reach` from `x`
+    /// (then only its face can touch a sphere of that reach there).
+    pub fn features_beyond(&self, t: usize, x: Vec3, reach: Real) -> bool {
+        let c = self.tris[t].map(|k| self.nodes[k as usize]);
+        let r2 = reach * reach;
+        (0..3).all(|k| {
+            let (a, b) = (c[k], c[(k + 1) % 3]);
+            let corner = !self.corner_active[t][k] || a.distance_squared(x) > r2;
+            let edge = !self.edge_active[t][k] || {
+                let e = b - a;
+                let s = ((x - a).dot(e) / e.length_squared()).clamp(0.0, 1.0);
+                (a + e * s).distance_squared(x) > r2
+            };
+            corner && edge
+        })
     }
 
     /// Whether triangle `t` has no area (it never touches anything).

@@ -12,7 +12,7 @@ use crate::geometry::convex::NO_WITNESS;
 use crate::geometry::sphere_trimesh::TriGeo;
 use crate::particles::Particles;
 use crate::tuning::{FORCE_BLOCK as BLOCK, LIST_MIN, MESH_FORCE_BLOCK as MESH_BLOCK};
-use crate::wall::{Pose, Wall};
+use crate::wall::{MeshWall, Pose, Wall, PATCH};
 use crate::{Real, Vec3};
 use rayon::prelude::*;
 
@@ -321,16 +321,7 @@ impl WallList {
                     }
                     Wall::Mesh { mesh, .. } if !p.rigid[i] && !p.fixed[i] => {
                         mesh.tree.within(x, reach, &mut near);
-                        for &t in &near {
-                            // the wall and the particle move apart by at most skin/2 before the
-                            // next rebuild (the rebuild test counts the wall's motion)
-                            if mesh
-                                .surface
-                                .within_reach(t as usize, x, reach, 0.5 * skin * (1.0 + 1e-9))
-                            {
-                                self.push(p, saved, i, w, t, mesh.surface.geo(t as usize));
-                            }
-                        }
+                        self.push_sphere_mesh(p, saved, (i, w), mesh, &near, x, (reach, 0.5 * skin * (1.0 + 1e-9)));
                     }
                     Wall::Mesh { mesh, .. } if !p.fixed[i] => {
                         // a mesh body: one entry per flat patch in reach, the feature its
@@ -354,8 +345,59 @@ impl WallList {
         }
     }
 
+    /// Sphere `i`'s entries on wall mesh `w` given the triangles `near` in its reach from `x`
+    /// (the wall's frame): one for the whole flat patch when the sphere can only meet its plane
+    /// ([`MeshWall::flat_patch`]), else one per triangle it may touch, a triangle inside a flat
+    /// region only when the foot of `x` lies within `margin` of it (`reach`: the sphere's radius
+    /// and skin) (the wall and the particle
+    /// move apart by at most skin/2 before the next rebuild; the rebuild test counts the
+    /// wall's motion). A history moves between the two forms: the patch takes the history of
+    /// its triangle that was in contact, and the patch's history goes to the triangle under
+    /// the sphere, where LIGGGHTS's hand-over carries it on.
+    #[allow(clippy::too_many_arguments)]
+    fn push_sphere_mesh(
+        &mut self,
+        p: &Particles,
+        saved: &SavedHistory,
+        (i, w): (usize, usize),
+        mesh: &MeshWall,
+        near: &[u32],
+        x: Vec3,
+        (reach, margin): (Real, Real),
+    ) {
+        let (id, wk) = (p.id[i], w as u32);
+        let surf = &mesh.surface;
+        if let Some(patch) = mesh.flat_patch(near, x, reach) {
+            let key = (id, wk, PATCH | patch);
+            let h = saved
+                .walls
+                .get(&key)
+                .or_else(|| near.iter().find_map(|&t| saved.walls.get(&(id, wk, t))))
+                .copied();
+            self.push_entry(i, w, PATCH | patch, surf.geo(patch as usize), h);
+            return;
+        }
+        let mut handed = false;
+        for &t in near {
+            if !surf.within_reach(t as usize, x, reach, margin) {
+                continue;
+            }
+            let geo = surf.geo(t as usize);
+            let mut h = saved.walls.get(&(id, wk, t)).copied();
+            if h.is_none() && !handed && geo.face_point(x).is_some() {
+                h = saved.walls.get(&(id, wk, PATCH | mesh.patch[t as usize])).copied();
+                handed = h.is_some();
+            }
+            self.push_entry(i, w, t, geo, h);
+        }
+    }
+
     fn push(&mut self, p: &Particles, saved: &SavedHistory, i: usize, w: usize, feature: u32, geo: TriGeo) {
         let h = saved.walls.get(&(p.id[i], w as u32, feature)).copied();
+        self.push_entry(i, w, feature, geo, h);
+    }
+
+    fn push_entry(&mut self, i: usize, w: usize, feature: u32, geo: TriGeo, h: Option<History>) {
         self.entries.push([i as u32, w as u32]);
         self.feature.push(feature);
         self.geo.push(geo);
@@ -383,7 +425,7 @@ impl WallList {
         for (e, f, h, a) in entries {
             self.load.push([Vec3::ZERO; 2]);
             self.geo.push(match &walls[e[1] as usize] {
-                Wall::Mesh { mesh, .. } if !p.rigid[e[0] as usize] => mesh.surface.geo(f as usize),
+                Wall::Mesh { mesh, .. } if !p.rigid[e[0] as usize] => mesh.surface.geo((f & !PATCH) as usize),
                 Wall::Mesh { .. } => TriGeo::default(),
                 Wall::Plane { .. } => TriGeo::default(),
             });

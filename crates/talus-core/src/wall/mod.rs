@@ -58,6 +58,14 @@ impl PartialEq for Wall {
     }
 }
 
+/// In a sphere's wall-list feature: the entry is the whole flat patch named by the rest (see
+/// [`MeshWall::flat_patch`]), not one triangle.
+pub const PATCH: u32 = 1 << 31;
+
+/// How far (as a vector) two triangle normals of one plane may differ by rounding alone: a
+/// normalised cross product can be an ulp or two off in each component.
+pub const NORMAL_ROUNDING: Real = 8.0 * Real::EPSILON;
+
 /// A wall mesh prepared for sphere contacts.
 #[derive(Clone, Debug)]
 pub struct MeshWall {
@@ -92,6 +100,33 @@ impl MeshWall {
         let tree = TriTree::new(&surface.nodes, &surface.tris, |t| surface.degenerate(t));
         let patch = patches(&surface);
         MeshWall { surface, tree, patch }
+    }
+
+    /// The flat patch a sphere at `x` may list as one plane-like entry, given the candidates
+    /// `near` for its `reach`: when every triangle within `reach` lies in one patch, with no
+    /// active edge or corner within `reach`, with the normal of the patch's own triangle (to
+    /// [`NORMAL_ROUNDING`]) and its corners in that triangle's plane (to 1e-12 of their distance from
+    /// it), the sphere can only touch faces of that plane before the next rebuild, and
+    /// LIGGGHTS's triangles with their history hand-over amount to one contact with the plane.
+    pub fn flat_patch(&self, near: &[u32], x: Vec3, reach: Real) -> Option<u32> {
+        let s = &self.surface;
+        // the patch under the sphere
+        let under = *near.iter().find(|&&t| s.geo(t as usize).face_point(x).is_some())?;
+        let patch = self.patch[under as usize];
+        let (n, a) = (s.normal[patch as usize], s.nodes[s.tris[patch as usize][0] as usize]);
+        let flat = |t: usize| {
+            (s.geo(t).interior || s.features_beyond(t, x, reach))
+                && self.patch[t] == patch
+                && (s.normal[t] - n).length_squared() <= NORMAL_ROUNDING * NORMAL_ROUNDING
+                && s.tris[t].iter().all(|&c| {
+                    let v = s.nodes[c as usize];
+                    n.dot(v - a).abs() <= 1e-12 * (v - a).length()
+                })
+        };
+        // a triangle off the plane only matters within reach
+        near.iter()
+            .all(|&t| flat(t as usize) || s.distance_squared(t as usize, x) > reach * reach)
+            .then_some(patch)
     }
 
     /// How far the deepest of `points` lies behind the surface as seen from `centre`: over the
@@ -177,7 +212,7 @@ impl Wall {
     pub fn has_feature(&self, feature: u32) -> bool {
         match self {
             Wall::Plane { .. } => feature == 0,
-            Wall::Mesh { mesh, .. } => (feature as usize) < mesh.surface.tris.len(),
+            Wall::Mesh { mesh, .. } => ((feature & !PATCH) as usize) < mesh.surface.tris.len(),
         }
     }
 
@@ -188,6 +223,14 @@ impl Wall {
         let x = pose.to_reference(x);
         let (d, n) = match self {
             Wall::Plane { point, normal, .. } => ((x - *point).dot(*normal), *normal),
+            Wall::Mesh { mesh, .. } if feature & PATCH != 0 => {
+                let (a, n) = mesh.surface.geo((feature & !PATCH) as usize).plane();
+                let d = n.dot(x - a);
+                if d == 0.0 {
+                    return None;
+                }
+                (d.abs(), n * d.signum())
+            }
             Wall::Mesh { mesh, .. } => {
                 let (_, q) = mesh.surface.nearest(feature as usize, x)?;
                 let d = (x - q).length();

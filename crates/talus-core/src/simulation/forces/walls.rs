@@ -11,7 +11,7 @@ use crate::geometry::{mesh_plane, mesh_triangle, sphere_plane, VolumeContact};
 use crate::material::PairTable;
 use crate::particles::Particles;
 use crate::shape::Shape;
-use crate::wall::{MeshWall, Pose, Wall};
+use crate::wall::{MeshWall, Pose, Wall, PATCH};
 use crate::{Real, Vec3};
 
 impl ForceCtx<'_> {
@@ -101,6 +101,20 @@ impl ForceCtx<'_> {
         // the wall as built, the sphere where the wall's motion puts it
         let x = pose.to_reference(p.pos[i]);
         let n = features.len();
+        if let ([f], [g]) = (features, geo) {
+            if f & PATCH != 0 {
+                // a whole flat patch, where only its plane can touch: the face contact of the
+                // triangle under the sphere, the history kept as the sphere crosses triangles
+                let q = g.plane_point(x);
+                active[0] = (x - q).length() <= r;
+                if active[0] {
+                    sink(0, self.face_force(i, pose, material, x - q, g.plane().1, &mut hist[0]));
+                } else {
+                    hist[0] = History::default();
+                }
+                return;
+            }
+        }
         let mut was_buf = [false; 32];
         let heap;
         let was: &[bool] = if n <= was_buf.len() {
@@ -140,19 +154,38 @@ impl ForceCtx<'_> {
                     .map_or(History::default(), |m| hist[m]);
             }
             active[k] = true;
-            // the face normal, towards the centre, for a centre on the surface
-            let nt = surf.normal[t];
-            let normal = pose.turn(if nt.dot(dref) < 0.0 { -nt } else { nt });
-            let dvec = pose.turn(dref);
-            let v_wall = pose.velocity_at(p.pos[i] - dvec);
-            let (kin, roll) = sphere_plane::surface(r, p.mass[i], p.vel[i], p.omega[i], s, dvec, normal, v_wall);
-            let par = self.table.get(p.material[i] as usize, material as usize);
-            let (f, tq) = hertz_mindlin::wall_force(par, &self.opt, &kin, roll, &mut hist[k], self.dt, self.update);
-            sink(k, (f, tq, kin.delta));
+            sink(
+                k,
+                self.face_force(i, pose, material, dref, surf.normal[t], &mut hist[k]),
+            );
         }
         for (h, _) in hist.iter_mut().zip(active.iter()).filter(|(_, a)| !**a) {
             *h = History::default();
         }
+    }
+
+    /// Sphere `i` touching a wall mesh's triangle of normal `nt` (either orientation) at the
+    /// point `dref` away from its centre (the wall's frame): §7.4 with the wall at `pose`.
+    #[inline]
+    fn face_force(
+        &self,
+        i: usize,
+        pose: &Pose,
+        material: u32,
+        dref: Vec3,
+        nt: Vec3,
+        hist: &mut History,
+    ) -> (Vec3, Vec3, Real) {
+        let p = self.p;
+        // the face normal, towards the centre, for a centre on the surface
+        let normal = pose.turn(if nt.dot(dref) < 0.0 { -nt } else { nt });
+        let dvec = pose.turn(dref);
+        let v_wall = pose.velocity_at(p.pos[i] - dvec);
+        let s = dref.length();
+        let (kin, roll) = sphere_plane::surface(p.radius[i], p.mass[i], p.vel[i], p.omega[i], s, dvec, normal, v_wall);
+        let par = self.table.get(p.material[i] as usize, material as usize);
+        let (f, tq) = hertz_mindlin::wall_force(par, &self.opt, &kin, roll, hist, self.dt, self.update);
+        (f, tq, kin.delta)
     }
 
     /// Mesh body `i` against the listed flat patches `patches` (ascending, each named by its

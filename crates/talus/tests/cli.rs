@@ -718,7 +718,7 @@ fn lambda_writes_image_data_that_sums_to_the_volume() {
 }
 
 #[test]
-fn mesh_packs_have_seeded_random_orientations_and_sphere_mesh_mixes_are_refused() {
+fn mesh_packs_have_seeded_random_orientations_and_mix_with_spheres() {
     let d = tmp("mixed");
     let ico = root().join("shapes/icosahedron.stl");
     let scene = format!(
@@ -785,17 +785,31 @@ random_orientation = true
     }
     assert_eq!((ico_rows, ball_rows), (50, 0));
     assert!(distinct.len() > 45, "orientations are not random: {}", distinct.len());
-    // spheres and meshes in one scene: sphere–mesh contacts are not modelled, so it is refused
+    // spheres and meshes in one scene: spheres meet the icosahedra on their faces, edges and
+    // corners (sphere_body.rs); the scene runs and nothing leaves the box
     let mixed = std::fs::read_to_string(d.join("scene.toml")).unwrap()
         + "[particles.b]\nkind = \"pack\"\nregion = { box = { min = [0.0, 0.0, 0.0], max = [0.02, 0.02, 0.02] } }\ncount = 50\nshape = \"ball\"\nmaterial = \"m\"\n";
     std::fs::write(d.join("mixed.toml"), mixed).unwrap();
     let o = run(&["check", d.join("mixed.toml").to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("sphere–mesh") && stderr(&o).contains("fix:"),
-        "{}",
-        stderr(&o)
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = d.join("mixed_out");
+    let o = run(&[
+        "run",
+        d.join("mixed.toml").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "simulation.end_time=0.01",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let fin = std::fs::read_to_string(out.join("final.csv")).unwrap();
+    assert_eq!(
+        fin.lines().skip(1).filter(|l| l.contains(",ball,")).count(),
+        50,
+        "{fin}"
     );
+    assert_eq!(fin.lines().skip(1).filter(|l| l.contains(",ico,")).count(), 50);
 }
 
 #[test]

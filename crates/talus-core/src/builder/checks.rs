@@ -42,8 +42,8 @@ pub fn coefficients(b: &SceneBuilder, parts: &[Part]) -> Vec<BuildError> {
         .collect()
 }
 
-/// The mesh contact model needs convex shapes, and sphere–mesh contacts are not modelled. A
-/// shape convex only to its coordinates' precision draws a warning saying how far it lies
+/// The mesh contact model needs convex shapes (spheres and convex mesh particles mix). A shape
+/// convex only to its coordinates' precision draws a warning saying how far it lies
 /// inside the convex hull that stands for it.
 pub fn shapes_supported(b: &SceneBuilder, parts: &[Part], warnings: &mut Vec<String>) -> Vec<BuildError> {
     let mut e = Vec::new();
@@ -77,16 +77,6 @@ pub fn shapes_supported(b: &SceneBuilder, parts: &[Part], warnings: &mut Vec<Str
                 ));
             }
         }
-    }
-    let is_mesh = |si: &u32| matches!(b.shapes.get(*si as usize), Some(Shape::Mesh(_)));
-    let has_spheres = parts.iter().any(|p| p.1.is_none()) || stream_shapes.iter().any(|s| !is_mesh(s));
-    let has_meshes = parts.iter().any(|p| p.1.is_some()) || stream_shapes.iter().any(is_mesh);
-    if has_spheres && has_meshes {
-        e.push(BuildError::new(
-            "particles",
-            "the scene mixes sphere and mesh particles: sphere–mesh contacts are not modelled",
-            "model the spheres as mesh particles too (e.g. shapes/polyhedron.stl, a 320-face sphere, with curvature_factor = 0.55), or split the scene",
-        ));
     }
     e
 }

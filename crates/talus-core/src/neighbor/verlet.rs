@@ -154,13 +154,11 @@ impl PairList {
                 let xi = p.pos[i];
                 let ri = p.radius[i];
                 let fi = p.fixed[i];
-                let gi = p.rigid[i];
                 // each unordered pair once (the half shell); the test is symmetric in i and j,
                 // bit for bit, so the list does not depend on which side finds the pair
                 grid.for_each_forward(grid.cell_of[i], i as u32, |j| {
                     let ju = j as usize;
-                    // sphere–mesh pairs are not modelled (rejected when the scene is built)
-                    if (fi && p.fixed[ju]) || p.rigid[ju] != gi {
+                    if fi && p.fixed[ju] {
                         return;
                     }
                     let cut = ri + p.radius[ju] + skin;

@@ -119,7 +119,11 @@ impl Simulation {
                         None => return,
                     }
                 } else if p.rigid[i] || p.rigid[j] {
-                    return; // sphere–mesh pairs are refused by the builder
+                    let (s, b) = if p.rigid[i] { (j, i) } else { (i, j) };
+                    match self.sphere_body_depth(s, b) {
+                        Some(d) => d,
+                        None => return,
+                    }
                 } else {
                     p.radius[i] + p.radius[j] - p.pos[i].distance(p.pos[j])
                 };
@@ -157,5 +161,24 @@ impl Simulation {
         let g = mesh_mesh::contact(a, p.pos[i], p.orient[i], b, p.pos[j], p.orient[j], &mut witness, clip)?;
         let area = g.area_vector.length();
         (area > 0.0).then(|| g.volume / area)
+    }
+
+    /// Overlap depth of sphere `s` on mesh body `b`: its radius less the distance from its
+    /// centre to the body's surface (plus that distance when the centre is inside), or `None`
+    /// when they do not overlap.
+    fn sphere_body_depth(&self, s: usize, b: usize) -> Option<Real> {
+        let p = &self.particles;
+        if p.pos[s].distance(p.pos[b]) >= p.radius[s] + p.radius[b] {
+            return None;
+        }
+        let a = match self.shapes.get(p.shape[b] as usize) {
+            Some(Shape::Mesh(m)) => m.convex.as_ref()?,
+            _ => return None,
+        };
+        let y = p.orient[b].inverse() * (p.pos[s] - p.pos[b]);
+        let (q, outside) = crate::geometry::sphere_mesh::nearest(a, y);
+        let d = q.distance(y);
+        let depth = if outside { p.radius[s] - d } else { p.radius[s] + d };
+        (depth > 0.0).then_some(depth)
     }
 }

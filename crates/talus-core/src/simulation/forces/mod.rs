@@ -1,6 +1,7 @@
 //! Stage 3 of the step: contact forces by blocks of particles, then each block's body forces
 //! (gravity, external loads).
 
+mod sphere_body;
 mod walls;
 
 use super::{Simulation, StepStats, RUNAWAY_OVERLAP};
@@ -637,8 +638,44 @@ impl ForceCtx<'_> {
         if rsq >= cut_sq {
             return None;
         }
+        if p.rigid[i] != p.rigid[j] {
+            // a sphere and a mesh body: the law sees the sphere as i, the history is i's
+            let (s, b) = if p.rigid[i] { (j, i) } else { (i, j) };
+            let swap = s != i;
+            if swap {
+                *hist = hist.flipped();
+            }
+            let r = sphere_body::contact(
+                p,
+                self.shapes,
+                self.table,
+                &self.opt,
+                (s, b),
+                hist,
+                self.dt,
+                self.update,
+            );
+            if swap {
+                *hist = hist.flipped();
+            }
+            if r.is_none() {
+                *hist = History::default();
+            }
+            return r.map(|(f, d)| {
+                if swap {
+                    let f = PairForce {
+                        force: -f.force,
+                        torque_i: f.torque_j,
+                        torque_j: f.torque_i,
+                    };
+                    (f, d)
+                } else {
+                    (f, d)
+                }
+            });
+        }
         if p.rigid[i] {
-            // both are mesh bodies (the lists hold no mixed pairs)
+            // both are mesh bodies
             let r = mesh_pair(
                 p,
                 self.shapes,

@@ -16,32 +16,45 @@ def line(xs, ys):
 def bev(D, d, rho, c, k):
     return c * 0.6 * rho * math.sqrt(9.81) * max(D - k * d, 0.0) ** 2.5
 
-def svg(path, pts, d, rho):
-    w, h, m = 640, 440, 60
+def nice(x):
+    """A round tick step for an axis up to x (1, 2 or 5 times a power of ten, about 5 ticks)."""
+    e = 10 ** math.floor(math.log10(x / 5))
+    return next(m * e for m in (1, 2, 5, 10) if x / (m * e) <= 6)
+
+def svg(path, pts, d, rho, fit):
+    w, h, m = 640, 460, 64
     dmax = max(p[0] for p in pts) * 1.1
     wmax = max(max(p[1] for p in pts), bev(dmax, d, rho, 0.65, 1.3)) * 1.05
     X = lambda D: m + (w - 2 * m) * D / dmax
     Y = lambda W: h - m - (h - 2 * m) * W / wmax
     Ds = [dmax * i / 200 for i in range(201)]
+    curve = lambda c, k: " ".join(f"{X(D):.1f},{Y(bev(D, d, rho, c, k)):.1f}" for D in Ds)
     lo = [(X(D), Y(bev(D, d, rho, 0.55, 1.6))) for D in Ds]
     hi = [(X(D), Y(bev(D, d, rho, 0.65, 1.3))) for D in Ds]
-    mid = [(X(D), Y(bev(D, d, rho, 0.58, 1.5))) for D in Ds]
     poly = " ".join(f"{x:.1f},{y:.1f}" for x, y in lo + hi[::-1])
-    path_mid = " ".join(f"{x:.1f},{y:.1f}" for x, y in mid)
+    c_fit, k_fit = fit
     s = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="13">',
          f'<rect width="{w}" height="{h}" fill="white"/>',
          f'<polygon points="{poly}" fill="#cfe3f7" stroke="none"/>',
-         f'<polyline points="{path_mid}" fill="none" stroke="#2166ac" stroke-width="1.5"/>',
+         f'<polyline points="{curve(0.58, 1.5)}" fill="none" stroke="#2166ac" stroke-width="1.5"/>',
+         f'<polyline points="{curve(c_fit, k_fit)}" fill="none" stroke="#b2182b" stroke-width="1.2" stroke-dasharray="6,4"/>',
          f'<line x1="{m}" y1="{h - m}" x2="{w - m}" y2="{h - m}" stroke="black"/>',
          f'<line x1="{m}" y1="{m}" x2="{m}" y2="{h - m}" stroke="black"/>']
-    for i in range(0, 6):
-        D = dmax * i / 5
-        s.append(f'<text x="{X(D):.1f}" y="{h - m + 18}" text-anchor="middle">{1e3 * D:.0f}</text>')
-        W = wmax * i / 5
-        s.append(f'<text x="{m - 6}" y="{Y(W) + 4:.1f}" text-anchor="end">{W:.2f}</text>')
-    s.append(f'<text x="{w / 2}" y="{h - 15}" text-anchor="middle">orifice diameter D [mm] (d = {1e3 * d:.0f} mm)</text>')
-    s.append(f'<text x="16" y="{h / 2}" text-anchor="middle" transform="rotate(-90 16 {h / 2})">discharge rate W [kg/s]</text>')
-    s.append(f'<text x="{m + 10}" y="{m - 20}">Talus (dots) against Beverloo: band C = 0.55-0.65, k = 1.3-1.6; line C = 0.58, k = 1.5</text>')
+    step = nice(1e3 * dmax) * 1e-3
+    k = 0
+    while k * step <= dmax:
+        s.append(f'<text x="{X(k * step):.1f}" y="{h - m + 18}" text-anchor="middle">{1e3 * k * step:.0f}</text>')
+        k += 1
+    step = nice(wmax)
+    k = 0
+    while k * step <= wmax:
+        s.append(f'<text x="{m - 6}" y="{Y(k * step) + 4:.1f}" text-anchor="end">{k * step:.2g}</text>')
+        s.append(f'<line x1="{m - 3}" y1="{Y(k * step):.1f}" x2="{m}" y2="{Y(k * step):.1f}" stroke="black"/>')
+        k += 1
+    s.append(f'<text x="{w / 2}" y="{h - 20}" text-anchor="middle">orifice diameter D [mm] (spheres of d = {1e3 * d:.0f} mm)</text>')
+    s.append(f'<text x="18" y="{h / 2}" text-anchor="middle" transform="rotate(-90 18 {h / 2})">discharge rate W [kg/s]</text>')
+    s.append(f'<text x="{m + 10}" y="{m - 34}">dots: Talus; blue: Beverloo C = 0.58, k = 1.5, band C = 0.55-0.65, k = 1.3-1.6</text>')
+    s.append(f'<text x="{m + 10}" y="{m - 16}" fill="#b2182b">dashed: Beverloo fitted to the dots, C = {c_fit:.3f}, k = {k_fit:.2f}</text>')
     for D, W, se in pts:
         s.append(f'<circle cx="{X(D):.1f}" cy="{Y(W):.1f}" r="4.5" fill="#b2182b"/>')
     s.append("</svg>")
@@ -67,5 +80,5 @@ if __name__ == "__main__":
     inside = all(r["within_band"] for r in rows)
     print(f"fit: C={C:.3f} k={k:.2f} exponent_with_k_1.5={n:.2f} all_within_band={'yes' if inside else 'no'}")
     if a.svg:
-        svg(a.svg, pts, a.d, a.rho)
+        svg(a.svg, pts, a.d, a.rho, (C, k))
         print("picture:", a.svg)

@@ -267,12 +267,12 @@ fn energy(sim: &Simulation, g: Vec3) -> f64 {
 }
 
 /// An icosahedron thrown into a box's inside corner, gravity pointing into it: with both mesh
-/// models the corner mesh gives the three planes' result (the pieces behind each face stop at
-/// the other faces, which a body in the corner never reaches past); the body never gains
-/// energy, never makes more contacts than the faces it touches, and comes to rest on two or
-/// three of them. Eq. 7's linear law keeps one of these starts rocking on the floor–wall edge
-/// with friction 0.5 (docs/volumetric-model.md, "Known limits": the same with three planes), so
-/// for it the rest is checked on the other starts.
+/// models the corner mesh gives the three planes' result over the first 1.5 s (the pieces
+/// behind each face stop at the other faces, which a body in the corner never reaches past);
+/// the body never gains energy, never makes more contacts than the faces it touches, and comes
+/// to rest on two or three of them. Under eq. 7 some starts creep along the floor–wall edge for
+/// seconds, losing energy all the while, before they stop (docs/volumetric-model.md, "Known
+/// limits"): those run on alone up to 10 s.
 #[test]
 fn an_icosahedron_in_an_inside_corner_settles_with_one_contact_per_face_and_gains_no_energy() {
     let shape = shape();
@@ -300,22 +300,33 @@ fn an_icosahedron_in_an_inside_corner_settles_with_one_contact_per_face_and_gain
                 most = most.max(a.stats().contacts);
                 peak = peak.max(energy(a, g) - e0);
             });
+            // at rest: below 1e-4 m/s at every check over 0.1 s
+            let (e_mid, mut creep, mut still) = (energy(&s, g), 0.0, 0);
+            while still < 10 && s.time() < 10.0 {
+                s.advance(1000);
+                most = most.max(s.stats().contacts);
+                peak = peak.max(energy(&s, g) - e0);
+                still = if s.particles().vel[0].length() < 1e-4 {
+                    still + 1
+                } else {
+                    0
+                };
+                creep = s.time() - 1.5;
+            }
             let p = s.particles();
             let (x, v) = (p.pos[0], p.vel[0].length());
             let contacts = s.stats().contacts;
             println!(
-                "{model:?} start {k}: rests at {x:?}, |v| {v:.1e}, {contacts} contacts (at most {most}), \
-                 energy above start {peak:.2e} J of {e0:.2e}, corner mesh against planes {d:.1e}"
+                "{model:?} start {k}: rests at {x:?} {creep:.2} s after 1.5 s, |v| {v:.1e}, {contacts} contacts \
+                 (at most {most}), energy above start {peak:.2e} J of {e0:.2e}, corner mesh against planes {d:.1e}"
             );
             assert!(s.instability().is_none());
             assert!(d < 1e-9, "the corner mesh is the three planes: {d:e}");
             assert!(most <= 3, "never more contacts than faces: {most}");
             assert!(x.min_element() > 0.5 * R, "the body stays inside the box: {x:?}");
             assert!(peak <= 1e-6 * e0.abs(), "no energy gained: {peak:e} J of {e0:e}");
-            if model == MeshModel::Volumetric && k == 2 {
-                continue;
-            }
-            assert!(v < 1e-4, "settled: |v| = {v:e}");
+            assert!(energy(&s, g) <= e_mid + 1e-6 * e0.abs(), "the creep loses energy");
+            assert!(still == 10 && v < 1e-4, "settled: |v| = {v:e}");
             assert!((2..=3).contains(&contacts), "one contact per face touched: {contacts}");
         }
     }

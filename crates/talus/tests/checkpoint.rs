@@ -211,7 +211,10 @@ fn resume_equals_uninterrupted(name: &str, scene_of: fn(&Path) -> PathBuf, dt: f
             }
             // the snapshots after the checkpoint, under the uninterrupted run's names
             let vtk: Vec<String> = files(&out).into_iter().filter(|f| f.starts_with("vtk/")).collect();
-            assert!(vtk.iter().any(|f| f.ends_with(".vtu")), "{what}: {vtk:?}");
+            assert!(
+                vtk.iter().any(|f| f.ends_with(".vtu")) || !full.join("vtk").exists(),
+                "{what}: {vtk:?}"
+            );
             for f in vtk.iter().filter(|f| !f.ends_with(".pvd")) {
                 assert!(read(&out.join(f)) == read(&full.join(f)), "{what}: {f} differs");
             }
@@ -290,6 +293,93 @@ fn an_icosahedron_pour_resumed_from_a_checkpoint_writes_the_uninterrupted_files(
         stderr(&o)
     );
     assert!(!d.join("changed").exists());
+}
+
+/// The soak scene: 20 020 spheres of 5 to 7 mm poured by a stream for 0.5 s into a box of
+/// planes, settling until 0.9 s, a checkpoint every 0.15 s.
+fn soak_scene(dir: &Path) -> PathBuf {
+    let text = r#"
+[simulation]
+dt = 2.5e-5
+end_time = 0.9
+gravity = [0.0, -9.81, 0.0]
+[domain]
+min = [-0.11, -0.01, -0.11]
+max = [0.11, 0.6, 0.11]
+[materials.glass]
+density = 2500.0
+youngs_modulus = 1e7
+poisson_ratio = 0.3
+[interactions.default]
+restitution = 0.3
+friction = 0.5
+[shapes.bead]
+kind = "sphere"
+diameter = 0.006
+[particles.pour]
+kind = "stream"
+inlet = { rectangle = { center = [0.0, 0.5, 0.0], normal = [0.0, -1.0, 0.0], size = [0.18, 0.18] } }
+rate = 40000.0
+shape = "bead"
+diameter = { uniform = [0.005, 0.007] }
+material = "glass"
+velocity = [0.0, -2.0, 0.0]
+stop = 0.5
+seed = 11
+[walls.floor]
+kind = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 1.0, 0.0]
+material = "glass"
+[walls.left]
+kind = "plane"
+point = [-0.1, 0.0, 0.0]
+normal = [1.0, 0.0, 0.0]
+material = "glass"
+[walls.right]
+kind = "plane"
+point = [0.1, 0.0, 0.0]
+normal = [-1.0, 0.0, 0.0]
+material = "glass"
+[walls.back]
+kind = "plane"
+point = [0.0, 0.0, -0.1]
+normal = [0.0, 0.0, 1.0]
+material = "glass"
+[walls.front]
+kind = "plane"
+point = [0.0, 0.0, 0.1]
+normal = [0.0, 0.0, -1.0]
+material = "glass"
+[output]
+every = 0.05
+vtk = false
+checkpoint_every = 0.15
+"#;
+    let path = dir.join("soak.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// The soak test (issue 17; about 4 minutes on 2 cores): the 20 000-sphere pour resumed from
+/// a checkpoint during the pour, just after it and while the bed settles, on 1 and 2 threads and
+/// in its own directory, writes the uninterrupted run's files; the stream inserted all it was
+/// asked for.
+#[test]
+#[ignore]
+fn soak_a_20000_sphere_pour_resumed_midway_writes_the_uninterrupted_files() {
+    resume_equals_uninterrupted("ckpt-soak", soak_scene, 2.5e-5, [6000, 24000, 30000]);
+    let d = std::env::temp_dir().join(format!("talus-test-{}-ckpt-soak", std::process::id()));
+    let s = summary(&d.join("full"));
+    let st = &s["streams"][0];
+    // 143 insertions of 140: 20 020 asked for
+    assert!(st["inserted"].as_u64().unwrap() >= 20_000, "{s}");
+    assert_eq!(
+        st["inserted"].as_f64().unwrap(),
+        st["requested"].as_f64().unwrap(),
+        "{s}"
+    );
+    assert_eq!(s["particles"], st["inserted"], "nothing lost: {s}");
 }
 
 /// `talus run SCENE --resume CKPT --out DIR [extra]` exits 2, naming each of `needles` and a

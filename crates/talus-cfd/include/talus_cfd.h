@@ -1,0 +1,95 @@
+/* talus_cfd.h: the C interface of Talus's coupled CFD-DEM run.
+ * Generated from crates/talus-cfd/src/ffi.rs by its `header` test; do not edit.
+ * Licence: MIT OR Apache-2.0. */
+#ifndef TALUS_CFD_H
+#define TALUS_CFD_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* A coupled run (opaque). */
+typedef struct TalusCfd TalusCfd;
+
+/* The interface version: a solver built against another one must refuse to run. */
+#define TALUS_CFD_ABI_VERSION 1
+
+/* Success. */
+#define TALUS_CFD_OK 0
+
+/* A null pointer, a negative count or a buffer of the wrong size. */
+#define TALUS_CFD_BAD_ARGUMENT 1
+
+/* The call could not be done (bad mesh, unstable DEM, ...): see talus_cfd_last_error. */
+#define TALUS_CFD_ERROR 2
+
+/* Talus panicked (a bug): see talus_cfd_last_error; the handle should be destroyed. */
+#define TALUS_CFD_PANIC 3
+
+/* The interface version this library implements (TALUS_CFD_ABI_VERSION). */
+uint32_t talus_cfd_abi_version(void);
+
+/* Copies the calling thread's last error message into buf (at most cap − 1 bytes and a
+   NUL); returns the message's full length in bytes. */
+size_t talus_cfd_last_error(char *buf, size_t cap);
+
+/* A coupled run of the Talus scene at scene_path (UTF-8, NUL-terminated); null on failure,
+   with the reason in talus_cfd_last_error. */
+TalusCfd *talus_cfd_create(const char *scene_path);
+
+/* Frees a handle (null is ignored). */
+void talus_cfd_destroy(TalusCfd *h);
+
+/* Gives the run the solver's mesh (OpenFOAM's lists): n_points points (xyz), n_faces
+   faces as face_offsets (n_faces + 1) into face_points, owner per face, neighbour
+   per internal face (the first n_internal faces). */
+int32_t talus_cfd_set_mesh(TalusCfd *h, int32_t n_points, const double *points, int32_t n_faces, const int32_t *face_offsets, const int32_t *face_points, const int32_t *owner, int32_t n_internal, const int32_t *neighbour);
+
+/* Computes the overlap list {cell, body, λ, solid centroid} of the bodies where they are now. */
+int32_t talus_cfd_begin_step(TalusCfd *h);
+
+/* The length of the overlap list (−1 for a null handle). */
+int64_t talus_cfd_overlap_count(const TalusCfd *h);
+
+/* Copies the overlap list into the caller's arrays of n entries (n must be the list's
+   length): cell, body, λ, solid volume and solid centroid (xyz) of each. */
+int32_t talus_cfd_overlap_view(const TalusCfd *h, int64_t n, int32_t *cells, int32_t *bodies, double *lambda, double *volume, double *centroids);
+
+/* Fills lambda (n_cells values) with the bodies' solid fraction of every cell. */
+int32_t talus_cfd_fill_lambda(const TalusCfd *h, int32_t n_cells, double *lambda);
+
+/* Per body, this rank's Σ λ f V and Σ (x_s − x_b) × λ f V for a force density f (3 per
+   cell): out gets 6 values per body (force xyz, torque xyz). */
+int32_t talus_cfd_partial_loads(const TalusCfd *h, int32_t n_cells, const double *f, int32_t n_bodies, double *out);
+
+/* Sets the fluid's force and torque on every body (6 values per body), held over the coming
+   talus_cfd_advance calls until set again. */
+int32_t talus_cfd_set_loads(TalusCfd *h, int32_t n_bodies, const double *loads);
+
+/* Advances the DEM over a flow step dt (a whole multiple of the scene's DEM step), the loads
+   frozen. */
+int32_t talus_cfd_advance(TalusCfd *h, double dt);
+
+/* The number of bodies (−1 for a null handle). */
+int32_t talus_cfd_body_count(const TalusCfd *h);
+
+/* Copies every body's id, centre of mass, velocity and angular velocity (xyz each) into the
+   caller's arrays of n_bodies entries. */
+int32_t talus_cfd_body_states(const TalusCfd *h, int32_t n_bodies, int64_t *ids, double *pos, double *vel, double *omega);
+
+/* Copies every body's volume (exact for its mesh: Σ λ V over the cells of a mesh that holds
+   it) and mass into the caller's arrays of n_bodies entries. */
+int32_t talus_cfd_body_volumes(const TalusCfd *h, int32_t n_bodies, double *volume, double *mass);
+
+/* A hash of the step and every body's state bits, for comparing replicated runs (0 for a null
+   handle). */
+uint64_t talus_cfd_checksum(const TalusCfd *h);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* TALUS_CFD_H */

@@ -1,0 +1,422 @@
+//! The coupled run behind the C interface, in safe Rust: a Talus scene whose mesh bodies are
+//! projected on the flow solver's mesh through their solid fraction λ (exact for convex bodies,
+//! `talus_core::fv`), the solver's loads frozen on the bodies over the DEM sub-steps of one
+//! flow step (docs/interface.md, "C interface for flow solvers").
+
+use std::path::Path;
+use talus_core::fv::PolyMesh;
+use talus_core::geometry::convex::ClipScratch;
+use talus_core::shape::Shape;
+use talus_core::{Simulation, Vec3};
+
+/// One (cell, body) pair of the overlap list: the body's solid fraction of the cell, the solid
+/// volume and its centroid.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Overlap {
+    /// Cell index in the solver's mesh.
+    pub cell: u32,
+    /// Body index (bodies in ascending id order).
+    pub body: u32,
+    /// λ, the body's share of the cell's volume.
+    pub lambda: f64,
+    /// Solid volume λ V_c [m³].
+    pub volume: f64,
+    /// Centroid of the solid part of the cell.
+    pub centroid: Vec3,
+}
+
+/// The solver's mesh and a uniform grid of its cell centres for finding the cells near a body.
+struct Mesh {
+    poly: PolyMesh,
+    /// Grid: origin, bin size, bins per axis, `start[b]..start[b+1]` indexes `cells`.
+    origin: Vec3,
+    bin: f64,
+    dims: [usize; 3],
+    start: Vec<u32>,
+    cells: Vec<u32>,
+    /// The largest distance from a cell's centre to one of its points.
+    cell_reach: f64,
+}
+
+impl Mesh {
+    fn new(poly: PolyMesh) -> Result<Self, String> {
+        let n = poly.n_cells();
+        let centres = poly.cell_centres().to_vec();
+        // each cell's reach: the farthest of its faces' points from its centre
+        let mut reach = vec![0.0f64; n];
+        for (f, face) in poly.faces.iter().enumerate() {
+            let mut cells = vec![poly.owner[f] as usize];
+            if let Some(&nb) = poly.neighbour.get(f) {
+                cells.push(nb as usize);
+            }
+            for c in cells {
+                for &p in face {
+                    reach[c] = reach[c].max(poly.points[p as usize].distance(centres[c]));
+                }
+            }
+        }
+        let cell_reach = reach.iter().copied().fold(0.0, f64::max);
+        let (mut lo, mut hi) = (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY));
+        for c in &centres {
+            lo = lo.min(*c);
+            hi = hi.max(*c);
+        }
+        if n == 0 || !lo.is_finite() || !hi.is_finite() {
+            return Err("the mesh has no cells, or a cell centre is not finite".into());
+        }
+        // about one cell per bin, at most 2^24 bins
+        let extent = (hi - lo).max(Vec3::splat(f64::MIN_POSITIVE));
+        let mut bin = (extent.x * extent.y * extent.z / n as f64)
+            .cbrt()
+            .max(cell_reach * 1e-3);
+        let dims = loop {
+            let along = |e: f64| ((e / bin).floor() as usize).saturating_add(1);
+            let d = [along(extent.x), along(extent.y), along(extent.z)];
+            if (d[0] as f64) * (d[1] as f64) * (d[2] as f64) <= (1u64 << 24) as f64 {
+                break d;
+            }
+            bin *= 2.0;
+        };
+        let key = |c: Vec3| {
+            let k = ((c - lo) / bin).floor();
+            let at = |v: f64, d: usize| (v.max(0.0) as usize).min(d - 1);
+            (at(k.z, dims[2]) * dims[1] + at(k.y, dims[1])) * dims[0] + at(k.x, dims[0])
+        };
+        let nbin = dims[0] * dims[1] * dims[2];
+        let mut start = vec![0u32; nbin + 1];
+        for c in &centres {
+            start[key(*c) + 1] += 1;
+        }
+        for b in 0..nbin {
+            start[b + 1] += start[b];
+        }
+        let mut fill = start.clone();
+        let mut cells = vec![0u32; n];
+        for (i, c) in centres.iter().enumerate() {
+            let b = key(*c);
+            cells[fill[b] as usize] = i as u32;
+            fill[b] += 1;
+        }
+        Ok(Mesh {
+            poly,
+            origin: lo,
+            bin,
+            dims,
+            start,
+            cells,
+            cell_reach,
+        })
+    }
+
+    /// The cells whose centre lies within `r` (plus a cell's reach) of `x`, ascending.
+    fn cells_near(&self, x: Vec3, r: f64) -> Vec<u32> {
+        let r = r + self.cell_reach;
+        let lo = ((x - Vec3::splat(r) - self.origin) / self.bin).floor();
+        let hi = ((x + Vec3::splat(r) - self.origin) / self.bin).floor();
+        let span = |l: f64, h: f64, d: usize| {
+            let l = l.max(0.0).min(d as f64) as usize;
+            let h = (h.max(-1.0) + 1.0).min(d as f64) as usize;
+            l..h
+        };
+        let mut out = Vec::new();
+        for z in span(lo.z, hi.z, self.dims[2]) {
+            for y in span(lo.y, hi.y, self.dims[1]) {
+                let row = (z * self.dims[1] + y) * self.dims[0];
+                for xb in span(lo.x, hi.x, self.dims[0]) {
+                    let b = row + xb;
+                    out.extend_from_slice(&self.cells[self.start[b] as usize..self.start[b + 1] as usize]);
+                }
+            }
+        }
+        out.sort_unstable();
+        out
+    }
+}
+
+/// A coupled run.
+pub struct Coupling {
+    sim: Simulation,
+    /// The bodies' particle ids, ascending (the C interface's body order).
+    ids: Vec<u64>,
+    mesh: Option<Mesh>,
+    overlaps: Vec<Overlap>,
+    scratch: ClipScratch,
+}
+
+impl Coupling {
+    /// A coupled run of the scene at `path` (a Talus scene TOML; `sets` as `--set`). Its
+    /// particles must be convex mesh bodies (spheres are not projected yet), and it may not
+    /// insert particles while it runs.
+    pub fn from_scene(path: &Path, sets: &[String]) -> Result<Self, String> {
+        let ls = talus_io::scene::load(path, sets).map_err(|e| e.to_string())?;
+        let built = talus_io::build::build(&ls)
+            .map_err(|e| e.0.iter().map(|x| x.to_string()).collect::<Vec<_>>().join("; "))?;
+        let mut sim = built.sim;
+        if !sim.streams().is_empty() {
+            return Err("a coupled scene may not have streams (bodies are fixed in number)".into());
+        }
+        let p = sim.particles();
+        for i in 0..p.len() {
+            let convex = matches!(sim.shapes().get(p.shape[i] as usize), Some(Shape::Mesh(m)) if m.convex.is_some());
+            if !p.rigid[i] || !convex {
+                return Err(format!(
+                    "particle {} is a sphere: coupled scenes take convex mesh bodies only (spheres are not projected yet); \
+                     model it as a mesh, e.g. shapes/polyhedron.stl",
+                    p.id[i]
+                ));
+            }
+        }
+        let mut ids = p.id.clone();
+        ids.sort_unstable();
+        sim.setup();
+        Ok(Coupling {
+            sim,
+            ids,
+            mesh: None,
+            overlaps: Vec::new(),
+            scratch: ClipScratch::default(),
+        })
+    }
+
+    /// The simulation (read only).
+    pub fn sim(&self) -> &Simulation {
+        &self.sim
+    }
+
+    /// Number of bodies.
+    pub fn body_count(&self) -> usize {
+        self.ids.len()
+    }
+
+    /// Replaces the solver's mesh: OpenFOAM's lists (points, faces as a CSR of point labels,
+    /// owner per face, neighbour per internal face).
+    pub fn set_mesh(
+        &mut self,
+        points: &[f64],
+        face_offsets: &[i32],
+        face_points: &[i32],
+        owner: &[i32],
+        neighbour: &[i32],
+    ) -> Result<(), String> {
+        if points.len() % 3 != 0 {
+            return Err(format!("{} point coordinates: not a multiple of 3", points.len()));
+        }
+        let pts: Vec<Vec3> = points.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect();
+        let label = |v: i32, what: &str| u32::try_from(v).map_err(|_| format!("negative {what} label {v}"));
+        if face_offsets.is_empty() || face_offsets[0] != 0 {
+            return Err("face offsets must start at 0 (one more offset than faces)".into());
+        }
+        let mut faces = Vec::with_capacity(face_offsets.len() - 1);
+        for w in face_offsets.windows(2) {
+            let (a, b) = (
+                label(w[0], "face offset")? as usize,
+                label(w[1], "face offset")? as usize,
+            );
+            if b < a || b > face_points.len() {
+                return Err(format!(
+                    "face offsets {a}..{b} do not fit {} face points",
+                    face_points.len()
+                ));
+            }
+            faces.push(
+                face_points[a..b]
+                    .iter()
+                    .map(|&v| label(v, "point"))
+                    .collect::<Result<Vec<u32>, String>>()?,
+            );
+        }
+        let owner = owner
+            .iter()
+            .map(|&v| label(v, "owner"))
+            .collect::<Result<Vec<u32>, String>>()?;
+        let neighbour = neighbour
+            .iter()
+            .map(|&v| label(v, "neighbour"))
+            .collect::<Result<Vec<u32>, String>>()?;
+        let poly = PolyMesh::new(pts, faces, owner, neighbour)?;
+        self.mesh = Some(Mesh::new(poly)?);
+        self.overlaps.clear();
+        Ok(())
+    }
+
+    /// Number of cells of the mesh (0 before `set_mesh`).
+    pub fn cell_count(&self) -> usize {
+        self.mesh.as_ref().map_or(0, |m| m.poly.n_cells())
+    }
+
+    /// The storage index of each body, in body order.
+    fn indices(&self) -> Vec<usize> {
+        let p = self.sim.particles();
+        let mut by_id: Vec<(u64, usize)> = (0..p.len()).map(|i| (p.id[i], i)).collect();
+        by_id.sort_unstable();
+        // the bodies are all the particles, and their ids are sorted the same way
+        by_id.into_iter().map(|(_, i)| i).collect()
+    }
+
+    /// The overlap list of the bodies where they are now, body by body, cells ascending.
+    pub fn begin_step(&mut self) -> Result<(), String> {
+        let mesh = self.mesh.as_ref().ok_or("no mesh: call set_mesh first")?;
+        let idx = self.indices();
+        let p = self.sim.particles();
+        let mut out = Vec::new();
+        for (b, &i) in idx.iter().enumerate() {
+            let Some(Shape::Mesh(shape)) = self.sim.shapes().get(p.shape[i] as usize) else {
+                return Err(format!("body {} has no mesh shape", p.id[i]));
+            };
+            let convex = shape
+                .convex
+                .as_ref()
+                .ok_or_else(|| format!("body {} is not convex", p.id[i]))?;
+            let (q, x) = (p.orient[i], p.pos[i]);
+            let near = mesh.cells_near(q * convex.centre + x, convex.bounding_radius);
+            for f in mesh.poly.solid_fractions(convex, (q, x), near, &mut self.scratch)? {
+                out.push(Overlap {
+                    cell: f.cell,
+                    body: b as u32,
+                    lambda: f.lambda,
+                    volume: f.volume,
+                    centroid: f.centroid,
+                });
+            }
+        }
+        self.overlaps = out;
+        Ok(())
+    }
+
+    /// The overlap list of the last `begin_step`.
+    pub fn overlaps(&self) -> &[Overlap] {
+        &self.overlaps
+    }
+
+    /// λ summed over the bodies in every cell (0 where none is), from the last `begin_step`.
+    pub fn fill_lambda(&self, out: &mut [f64]) -> Result<(), String> {
+        if out.len() != self.cell_count() {
+            return Err(format!(
+                "lambda buffer of {} for {} cells",
+                out.len(),
+                self.cell_count()
+            ));
+        }
+        out.fill(0.0);
+        for o in &self.overlaps {
+            out[o.cell as usize] += o.lambda;
+        }
+        Ok(())
+    }
+
+    /// Per body, this rank's share of Σ λ f V_c and Σ (x_s − x_b) × λ f V_c (f: a force per unit
+    /// volume per cell, three components each; x_s the solid centroid): six numbers per body.
+    pub fn partial_loads(&self, f: &[f64], out: &mut [f64]) -> Result<(), String> {
+        let n = self.cell_count();
+        if f.len() != 3 * n || out.len() != 6 * self.ids.len() {
+            return Err(format!(
+                "field of {} values for {n} cells (3 each), output of {} for {} bodies (6 each)",
+                f.len(),
+                out.len(),
+                self.ids.len()
+            ));
+        }
+        out.fill(0.0);
+        let p = self.sim.particles();
+        let x: Vec<Vec3> = self.indices().into_iter().map(|i| p.pos[i]).collect();
+        for o in &self.overlaps {
+            let c = o.cell as usize;
+            let force = Vec3::new(f[3 * c], f[3 * c + 1], f[3 * c + 2]) * o.volume;
+            let torque = (o.centroid - x[o.body as usize]).cross(force);
+            let b = 6 * o.body as usize;
+            for k in 0..3 {
+                out[b + k] += force[k];
+                out[b + 3 + k] += torque[k];
+            }
+        }
+        Ok(())
+    }
+
+    /// Sets the fluid's force and torque on each body (six numbers per body), held until the
+    /// next call.
+    pub fn set_loads(&mut self, loads: &[f64]) -> Result<(), String> {
+        if loads.len() != 6 * self.ids.len() {
+            return Err(format!(
+                "{} load values for {} bodies (6 each)",
+                loads.len(),
+                self.ids.len()
+            ));
+        }
+        for (b, &id) in self.ids.clone().iter().enumerate() {
+            let l = &loads[6 * b..6 * b + 6];
+            self.sim
+                .set_external_load(id, Vec3::new(l[0], l[1], l[2]), Vec3::new(l[3], l[4], l[5]))
+                .map_err(|e| format!("body {id}: {e}"))?;
+        }
+        Ok(())
+    }
+
+    /// Advances the DEM over one flow step `dt`: dt / dt_DEM sub-steps (an integer, to 1e-9),
+    /// the loads frozen.
+    pub fn advance(&mut self, dt: f64) -> Result<u64, String> {
+        let dt_dem = self.sim.config().dt;
+        let n = dt / dt_dem;
+        if !(dt.is_finite() && dt > 0.0) || (n - n.round()).abs() > 1e-9 * n.max(1.0) || n.round() < 1.0 {
+            return Err(format!(
+                "the flow step {dt} s must be a positive whole multiple of the DEM step {dt_dem} s"
+            ));
+        }
+        let n = n.round() as u64;
+        self.sim.advance(n);
+        if let Some(why) = self.sim.instability() {
+            return Err(format!("the DEM became unstable: {why:?}"));
+        }
+        Ok(n)
+    }
+
+    /// Each body's centre of mass, velocity and angular velocity (world), in body order.
+    pub fn body_states(&self) -> Vec<[Vec3; 3]> {
+        let p = self.sim.particles();
+        self.indices()
+            .into_iter()
+            .map(|i| [p.pos[i], p.vel[i], p.omega[i]])
+            .collect()
+    }
+
+    /// Each body's volume (exact for its mesh) and mass, in body order.
+    pub fn body_volumes_and_masses(&self) -> Vec<(f64, f64)> {
+        let p = self.sim.particles();
+        self.indices()
+            .into_iter()
+            .map(|i| match self.sim.shapes().get(p.shape[i] as usize) {
+                Some(Shape::Mesh(m)) => (m.volume, p.mass[i]),
+                _ => (0.0, p.mass[i]),
+            })
+            .collect()
+    }
+
+    /// Body `b`'s id in the scene.
+    pub fn body_id(&self, b: usize) -> Option<u64> {
+        self.ids.get(b).copied()
+    }
+
+    /// A 64-bit FNV-1a hash of the step and of every body's id, position, velocity and angular
+    /// momentum bits: replicated runs on several ranks compare it.
+    pub fn checksum(&self) -> u64 {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut eat = |x: u64| {
+            for byte in x.to_le_bytes() {
+                h ^= byte as u64;
+                h = h.wrapping_mul(0x0100_0000_01b3);
+            }
+        };
+        eat(self.sim.step);
+        let p = self.sim.particles();
+        let mut order: Vec<usize> = (0..p.len()).collect();
+        order.sort_by_key(|&i| p.id[i]);
+        for i in order {
+            eat(p.id[i]);
+            for v in [p.pos[i], p.vel[i], p.angmom[i]] {
+                for c in v.to_array() {
+                    eat(c.to_bits());
+                }
+            }
+        }
+        h
+    }
+}

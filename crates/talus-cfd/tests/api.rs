@@ -1,0 +1,413 @@
+//! The C interface, called as a flow solver calls it (the `extern "C"` functions, from Rust
+//! here and from C in `c_smoke`): a cube body's solid fraction on a hex mesh sums to its volume
+//! to 1e-12; the loads of a uniform force density are that density times the body's volume
+//! with no torque; loads that cancel gravity hold the body still over the DEM sub-steps, and
+//! without them it falls as g t; bad arguments and bad inputs are status codes with a message,
+//! never a crash.
+
+#![allow(unsafe_code)] // the test calls the C functions as a C caller would
+
+use std::ffi::CString;
+use std::path::{Path, PathBuf};
+use std::ptr::{null, null_mut};
+use talus_cfd::ffi::*;
+
+/// The scene: one cube of side 0.01 m (a mesh body), density 2000, dt = 1e-5, gravity −9.81 y.
+fn scene(dir: &Path, extra: &str) -> PathBuf {
+    let mut m = talus_core::mesh::primitives::cuboid(0.01, 0.01, 0.01);
+    for v in &mut m.vertices {
+        *v -= talus_core::Vec3::splat(0.005);
+    }
+    let tris: Vec<[talus_core::Vec3; 3]> = (0..m.triangles.len()).map(|t| m.corners(t)).collect();
+    talus_io::stl::write_stl_binary(&dir.join("cube.stl"), &tris).unwrap();
+    std::fs::write(dir.join("body.csv"), "id,x,y,z,qw,qx,qy,qz\n7,0.0213,0.0187,0.0201,0.9628445935334788,0.10029631182640406,0.2005926236528081,0.15044446773960607\n").unwrap();
+    let text = format!(
+        r#"
+[simulation]
+dt = 1e-5
+end_time = 1.0
+gravity = [0.0, -9.81, 0.0]
+[materials.solid]
+density = 2000.0
+youngs_modulus = 1e7
+poisson_ratio = 0.3
+[interactions.default]
+restitution = 0.5
+friction = 0.3
+[shapes.cube]
+kind = "mesh"
+file = "cube.stl"
+[particles.body]
+kind = "file"
+file = "body.csv"
+shape = "cube"
+material = "solid"
+{extra}"#
+    );
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("talus-cfd-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// An n³ hex mesh of [0, 0.04]³ in OpenFOAM's lists: points, face offsets and points, owner,
+/// neighbour (internal faces first).
+struct Lists {
+    points: Vec<f64>,
+    offsets: Vec<i32>,
+    face_points: Vec<i32>,
+    owner: Vec<i32>,
+    neighbour: Vec<i32>,
+    volume: f64,
+}
+
+fn hex(n: usize) -> Lists {
+    let h = 0.04 / n as f64;
+    let id = |i: usize, j: usize, k: usize| (i + (n + 1) * (j + (n + 1) * k)) as i32;
+    let cell = |i: usize, j: usize, k: usize| (i + n * (j + n * k)) as i32;
+    let mut points = Vec::new();
+    for k in 0..=n {
+        for j in 0..=n {
+            for i in 0..=n {
+                points.extend([i as f64 * h, j as f64 * h, k as f64 * h]);
+            }
+        }
+    }
+    let (mut internal, mut boundary) = (Vec::new(), Vec::new());
+    let mut push = |mut f: Vec<i32>, l: usize, c: &dyn Fn(usize) -> i32| {
+        if l == 0 {
+            f.reverse();
+            boundary.push((f, c(0)));
+        } else if l == n {
+            boundary.push((f, c(n - 1)));
+        } else {
+            internal.push((f, c(l - 1), c(l)));
+        }
+    };
+    for a in 0..n {
+        for b in 0..n {
+            for l in 0..=n {
+                // faces normal to x, y and z, counter-clockwise seen from +axis
+                push(
+                    vec![id(l, a, b), id(l, a + 1, b), id(l, a + 1, b + 1), id(l, a, b + 1)],
+                    l,
+                    &|x| cell(x, a, b),
+                );
+                push(
+                    vec![id(a, l, b), id(a, l, b + 1), id(a + 1, l, b + 1), id(a + 1, l, b)],
+                    l,
+                    &|y| cell(a, y, b),
+                );
+                push(
+                    vec![id(a, b, l), id(a + 1, b, l), id(a + 1, b + 1, l), id(a, b + 1, l)],
+                    l,
+                    &|z| cell(a, b, z),
+                );
+            }
+        }
+    }
+    let mut m = Lists {
+        points,
+        offsets: vec![0],
+        face_points: Vec::new(),
+        owner: Vec::new(),
+        neighbour: Vec::new(),
+        volume: h * h * h,
+    };
+    for (f, o, nb) in internal {
+        m.face_points.extend(f);
+        m.offsets.push(m.face_points.len() as i32);
+        m.owner.push(o);
+        m.neighbour.push(nb);
+    }
+    for (f, o) in boundary {
+        m.face_points.extend(f);
+        m.offsets.push(m.face_points.len() as i32);
+        m.owner.push(o);
+    }
+    m
+}
+
+fn last_error() -> String {
+    let mut buf = vec![0 as std::ffi::c_char; 4096];
+    let n = unsafe { talus_cfd_last_error(buf.as_mut_ptr(), buf.len()) };
+    let bytes: Vec<u8> = buf[..n.min(4095)].iter().map(|&c| c as u8).collect();
+    String::from_utf8_lossy(&bytes).into_owned()
+}
+
+fn create(path: &Path) -> *mut TalusCfd {
+    let c = CString::new(path.to_str().unwrap()).unwrap();
+    unsafe { talus_cfd_create(c.as_ptr()) }
+}
+
+fn set_mesh(h: *mut TalusCfd, m: &Lists) -> i32 {
+    unsafe {
+        talus_cfd_set_mesh(
+            h,
+            (m.points.len() / 3) as i32,
+            m.points.as_ptr(),
+            m.owner.len() as i32,
+            m.offsets.as_ptr(),
+            m.face_points.as_ptr(),
+            m.owner.as_ptr(),
+            m.neighbour.len() as i32,
+            m.neighbour.as_ptr(),
+        )
+    }
+}
+
+fn states(h: *mut TalusCfd) -> (Vec<i64>, Vec<f64>, Vec<f64>) {
+    let mut ids = vec![0i64; 1];
+    let (mut x, mut v, mut w) = (vec![0.0; 3], vec![0.0; 3], vec![0.0; 3]);
+    let s = unsafe { talus_cfd_body_states(h, 1, ids.as_mut_ptr(), x.as_mut_ptr(), v.as_mut_ptr(), w.as_mut_ptr()) };
+    assert_eq!(s, TALUS_CFD_OK, "{}", last_error());
+    (ids, x, v)
+}
+
+#[test]
+fn a_cube_on_a_hex_mesh_its_solid_fraction_loads_and_sub_steps() {
+    assert_eq!(talus_cfd_abi_version(), TALUS_CFD_ABI_VERSION);
+    let d = tmp("cube");
+    let h = create(&scene(&d, ""));
+    assert!(!h.is_null(), "{}", last_error());
+    assert_eq!(unsafe { talus_cfd_body_count(h) }, 1);
+    let m = hex(16);
+    let n_cells = 16 * 16 * 16;
+    assert_eq!(set_mesh(h, &m), TALUS_CFD_OK, "{}", last_error());
+    assert_eq!(unsafe { talus_cfd_begin_step(h) }, TALUS_CFD_OK, "{}", last_error());
+    let n = unsafe { talus_cfd_overlap_count(h) };
+    assert!(n > 8, "the cube covers cells: {n}");
+    let nu = n as usize;
+    let (mut cells, mut bodies) = (vec![0i32; nu], vec![0i32; nu]);
+    let (mut lambda, mut vol, mut cen) = (vec![0.0; nu], vec![0.0; nu], vec![0.0; 3 * nu]);
+    let s = unsafe {
+        talus_cfd_overlap_view(
+            h,
+            n,
+            cells.as_mut_ptr(),
+            bodies.as_mut_ptr(),
+            lambda.as_mut_ptr(),
+            vol.as_mut_ptr(),
+            cen.as_mut_ptr(),
+        )
+    };
+    assert_eq!(s, TALUS_CFD_OK, "{}", last_error());
+    // Σ λ V_c = Σ solid volume = the cube's volume (1e-6 m³ to the file's float32 rounding)
+    let (mut v_body, mut m_body) = (0.0, 0.0);
+    assert_eq!(
+        unsafe { talus_cfd_body_volumes(h, 1, &mut v_body, &mut m_body) },
+        TALUS_CFD_OK
+    );
+    assert!((v_body / 1e-6 - 1.0).abs() < 1e-6 && (m_body / (2000.0 * v_body) - 1.0).abs() < 1e-12);
+    let total: f64 = vol.iter().sum();
+    assert!(
+        (total / v_body - 1.0).abs() < 1e-12,
+        "solid volume {total:e} of {v_body:e}"
+    );
+    let by_lambda: f64 = lambda.iter().map(|l| l * m.volume).sum();
+    assert!((by_lambda / v_body - 1.0).abs() < 1e-12, "Σ λ V = {by_lambda:e}");
+    assert!(lambda.iter().all(|&l| l > 0.0 && l <= 1.0 + 1e-12) && bodies.iter().all(|&b| b == 0));
+    assert!(
+        lambda.iter().any(|&l| l > 1.0 - 1e-12),
+        "some cells lie wholly inside the cube"
+    );
+    // the solid's centroid is the cube's centre
+    let c: Vec<f64> = (0..3)
+        .map(|k| (0..nu).map(|i| cen[3 * i + k] * vol[i]).sum::<f64>() / total)
+        .collect();
+    let (_, x0, _) = states(h);
+    for k in 0..3 {
+        assert!(
+            (c[k] - x0[k]).abs() < 1e-14,
+            "solid centroid {c:?} against the centre {x0:?}"
+        );
+    }
+    let mut field = vec![0.0; n_cells];
+    assert_eq!(
+        unsafe { talus_cfd_fill_lambda(h, n_cells as i32, field.as_mut_ptr()) },
+        TALUS_CFD_OK
+    );
+    assert!((field.iter().sum::<f64>() * m.volume / v_body - 1.0).abs() < 1e-12);
+    // a uniform force density: the force is density × volume, the torque about the centre 0
+    let f: Vec<f64> = (0..n_cells).flat_map(|_| [1.0, -2.0, 3.0]).collect();
+    let mut loads = vec![0.0; 6];
+    let s = unsafe { talus_cfd_partial_loads(h, n_cells as i32, f.as_ptr(), 1, loads.as_mut_ptr()) };
+    assert_eq!(s, TALUS_CFD_OK, "{}", last_error());
+    for (k, want) in [v_body, -2.0 * v_body, 3.0 * v_body].into_iter().enumerate() {
+        assert!((loads[k] - want).abs() < 1e-18, "force {loads:?}");
+        assert!(loads[3 + k].abs() < 1e-20, "torque {loads:?}");
+    }
+    // loads that cancel gravity: the body stays where it is over 100 sub-steps
+    let weight = m_body * 9.81;
+    let hold = [0.0, weight, 0.0, 0.0, 0.0, 0.0];
+    assert_eq!(
+        unsafe { talus_cfd_set_loads(h, 1, hold.as_ptr()) },
+        TALUS_CFD_OK,
+        "{}",
+        last_error()
+    );
+    let sum0 = unsafe { talus_cfd_checksum(h) };
+    assert_eq!(unsafe { talus_cfd_advance(h, 1e-3) }, TALUS_CFD_OK, "{}", last_error());
+    let (ids, x1, v1) = states(h);
+    assert_eq!(ids, vec![7]);
+    assert!(v1.iter().all(|v| v.abs() < 1e-15), "held: {v1:?}");
+    assert!((0..3).all(|k| (x1[k] - x0[k]).abs() < 1e-15), "held: {x1:?}");
+    assert_ne!(unsafe { talus_cfd_checksum(h) }, sum0, "the step is in the checksum");
+    // released: it falls as g t
+    let free = [0.0; 6];
+    assert_eq!(unsafe { talus_cfd_set_loads(h, 1, free.as_ptr()) }, TALUS_CFD_OK);
+    assert_eq!(unsafe { talus_cfd_advance(h, 2e-3) }, TALUS_CFD_OK);
+    let (_, _, v2) = states(h);
+    assert!((v2[1] + 9.81 * 2e-3).abs() < 1e-12, "falls: {v2:?}");
+    unsafe { talus_cfd_destroy(h) };
+}
+
+#[test]
+fn two_runs_of_one_scene_have_one_checksum() {
+    let d = tmp("twice");
+    let path = scene(&d, "");
+    let (a, b) = (create(&path), create(&path));
+    for h in [a, b] {
+        assert_eq!(unsafe { talus_cfd_advance(h, 5e-4) }, TALUS_CFD_OK, "{}", last_error());
+    }
+    assert_eq!(unsafe { talus_cfd_checksum(a) }, unsafe { talus_cfd_checksum(b) });
+    unsafe {
+        talus_cfd_destroy(a);
+        talus_cfd_destroy(b);
+    }
+}
+
+#[test]
+fn bad_arguments_and_inputs_are_status_codes_with_a_message() {
+    let d = tmp("bad");
+    // no handle
+    assert!(unsafe { talus_cfd_create(null()) }.is_null());
+    assert!(last_error().contains("null"), "{}", last_error());
+    assert!(create(&d.join("missing.toml")).is_null());
+    assert!(last_error().contains("missing.toml"), "{}", last_error());
+    assert_eq!(unsafe { talus_cfd_begin_step(null_mut()) }, TALUS_CFD_BAD_ARGUMENT);
+    assert_eq!(unsafe { talus_cfd_overlap_count(null()) }, -1);
+    assert_eq!(unsafe { talus_cfd_body_count(null()) }, -1);
+    assert_eq!(unsafe { talus_cfd_checksum(null()) }, 0);
+    unsafe { talus_cfd_destroy(null_mut()) };
+    // a sphere scene is refused, saying why
+    let spheres = scene(
+        &d,
+        "[shapes.ball]\nkind = \"sphere\"\ndiameter = 0.002\n[particles.balls]\nkind = \"pack\"\nregion = { box = { min = [0.05, 0.05, 0.05], max = [0.06, 0.06, 0.06] } }\ncount = 3\nshape = \"ball\"\nmaterial = \"solid\"\n",
+    );
+    assert!(create(&spheres).is_null());
+    assert!(last_error().contains("sphere"), "{}", last_error());
+    let h = create(&scene(&d, ""));
+    assert!(!h.is_null());
+    // before a mesh
+    assert_eq!(unsafe { talus_cfd_begin_step(h) }, TALUS_CFD_ERROR);
+    assert!(last_error().contains("set_mesh"), "{}", last_error());
+    // broken meshes
+    let mut m = hex(4);
+    m.face_points[5] = 10_000;
+    assert_eq!(set_mesh(h, &m), TALUS_CFD_ERROR);
+    assert!(last_error().contains("10000"), "{}", last_error());
+    let mut m = hex(4);
+    m.owner[3] = -2;
+    assert_eq!(set_mesh(h, &m), TALUS_CFD_ERROR);
+    assert!(last_error().contains("negative"), "{}", last_error());
+    let mut m = hex(4);
+    m.points[7] = f64::NAN;
+    assert_eq!(set_mesh(h, &m), TALUS_CFD_ERROR);
+    let m = hex(4);
+    let s = unsafe {
+        talus_cfd_set_mesh(
+            h,
+            -1,
+            m.points.as_ptr(),
+            1,
+            m.offsets.as_ptr(),
+            m.face_points.as_ptr(),
+            m.owner.as_ptr(),
+            0,
+            null(),
+        )
+    };
+    assert_eq!(s, TALUS_CFD_BAD_ARGUMENT);
+    let s = unsafe { talus_cfd_set_mesh(h, 10, null(), 0, m.offsets.as_ptr(), null(), null(), 0, null()) };
+    assert_eq!(s, TALUS_CFD_BAD_ARGUMENT);
+    assert!(last_error().contains("points is null"), "{}", last_error());
+    // wrong sizes
+    assert_eq!(set_mesh(h, &m), TALUS_CFD_OK);
+    assert_eq!(unsafe { talus_cfd_begin_step(h) }, TALUS_CFD_OK);
+    let mut out = vec![0.0; 10];
+    assert_eq!(
+        unsafe { talus_cfd_fill_lambda(h, 10, out.as_mut_ptr()) },
+        TALUS_CFD_BAD_ARGUMENT
+    );
+    assert!(last_error().contains("64 cells"), "{}", last_error());
+    let loads = [0.0; 6];
+    assert_eq!(
+        unsafe { talus_cfd_set_loads(h, 2, loads.as_ptr()) },
+        TALUS_CFD_BAD_ARGUMENT
+    );
+    let nan = [f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0];
+    assert_eq!(
+        unsafe { talus_cfd_set_loads(h, 1, nan.as_ptr()) },
+        TALUS_CFD_BAD_ARGUMENT
+    );
+    // a flow step that is not a whole number of DEM steps, or not positive
+    for dt in [1.5e-5, 0.0, -1e-3, f64::NAN, f64::INFINITY] {
+        assert_eq!(unsafe { talus_cfd_advance(h, dt) }, TALUS_CFD_ERROR, "dt {dt}");
+        assert!(last_error().contains("whole multiple"), "{}", last_error());
+    }
+    // a short buffer gets the start of the message and its full length
+    let mut small = [1 as std::ffi::c_char; 8];
+    let full = unsafe { talus_cfd_last_error(small.as_mut_ptr(), small.len()) };
+    assert!(full > 8 && small[7] == 0);
+    unsafe { talus_cfd_destroy(h) };
+}
+
+/// `tests/c/smoke.c` compiled with the system's C compiler (the one cargo links with) against
+/// the header and the shared library, and run on the cube scene.
+#[test]
+fn a_c_program_drives_the_interface_through_the_header_and_the_shared_library() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    // the cdylib beside this test's binary (target/<profile>/deps)
+    let deps = std::env::current_exe().unwrap().parent().unwrap().to_path_buf();
+    let lib = deps.join("libtalus_cfd.so");
+    assert!(lib.is_file(), "no shared library at {}", lib.display());
+    let d = tmp("c");
+    let exe = d.join("smoke");
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
+    let o = std::process::Command::new(&cc)
+        .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-O1", "-I"])
+        .arg(root.join("include"))
+        .arg(root.join("tests/c/smoke.c"))
+        .arg("-o")
+        .arg(&exe)
+        .arg(format!("-L{}", deps.display()))
+        .args(["-ltalus_cfd", "-lm"])
+        .arg(format!("-Wl,-rpath,{}", deps.display()))
+        .output()
+        .unwrap_or_else(|e| panic!("{cc}: {e} (a C compiler is needed: the one that links Rust)"));
+    assert!(
+        o.status.success(),
+        "compiling smoke.c: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    // this build's library, not another one a search path holds (target/<profile> may have an
+    // older one from `cargo build`)
+    let o = std::process::Command::new(&exe)
+        .arg(scene(&d, ""))
+        .env("LD_LIBRARY_PATH", &deps)
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success() && out.starts_with("ok "),
+        "{out}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}

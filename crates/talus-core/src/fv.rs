@@ -311,6 +311,43 @@ mod tests {
         }
     }
 
+    /// On a Cartesian hex mesh, λ per cell from the tetrahedra of the cells equals the colour
+    /// function `talus lambda` computes from the surface (`mesh::lambda`) for the same posed
+    /// body: two exact methods, one answer.
+    #[test]
+    fn on_a_cartesian_mesh_the_cells_lambda_is_talus_lambdas() {
+        let n = 10;
+        let mesh = hex_mesh(n, 0.0, 1);
+        let grid = crate::mesh::lambda::Grid {
+            origin: Vec3::ZERO,
+            cell: 1.0 / n as Real,
+            dims: [n, n, n],
+        };
+        let sc = &mut ClipScratch::default();
+        let ico = icosphere(1, 0.31);
+        let body = ConvexPolyhedron::from_mesh(&ico).unwrap();
+        let q = Quat::from_axis_angle(Vec3::new(0.3, -0.5, 0.8).normalize(), 0.77);
+        let t = Vec3::new(0.52, 0.46, 0.49);
+        let posed = crate::mesh::TriMesh {
+            vertices: ico.vertices.iter().map(|v| q * *v + t).collect(),
+            triangles: ico.triangles.clone(),
+        };
+        let want = crate::mesh::lambda::volume_fractions(&posed, &grid);
+        let mut got = vec![0.0; n * n * n];
+        for f in mesh
+            .solid_fractions(&body, (q, t), 0..mesh.n_cells() as u32, sc)
+            .unwrap()
+        {
+            got[f.cell as usize] = f.lambda;
+        }
+        let worst = got.iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0.0, Real::max);
+        assert!(worst < 1e-12, "largest λ difference {worst:e}");
+        assert!(
+            want.iter().filter(|&&l| l > 0.0 && l < 1.0).count() > 50,
+            "cut cells are compared"
+        );
+    }
+
     #[test]
     fn the_solid_in_the_cells_sums_to_the_body() {
         let mesh = hex_mesh(8, 0.4, 3);

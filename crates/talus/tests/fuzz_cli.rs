@@ -1,7 +1,7 @@
 //! A fuzz loop (fixed seed) over the numeric command-line arguments of every subcommand: the
 //! binary is spawned with random values (special values, random magnitudes and signs, text)
 //! and must exit 0 or 2 within a time limit, never panic, and never print NaN or infinity
-//! (the documented `flank_angle_deg=nan` of `repose` excepted). The default run is about
+//! (the documented `flank_angle_deg=nan` of `repose` excepted); `drum` runs on a small rotating-box run. The default run is about
 //! three hundred executions; the `#[ignore]`d `_long` test runs 2000.
 
 use std::path::Path;
@@ -67,7 +67,28 @@ fn command(rng: &mut Rng, d: &Path) -> Vec<String> {
     let out = d.join(format!("out{}", rng.next_u64() % 4)).display().to_string();
     let vti = d.join("x.vti").display().to_string();
     let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
-    match below(rng, 6) {
+    let drum = d.join("drum_run").display().to_string();
+    let png = d.join("drum.png").display().to_string();
+    match below(rng, 7) {
+        6 => {
+            // the drum analysis over a small rotating-box run: random window ends and options
+            let mut a = s(&["drum", &drum]);
+            for opt in ["--from", "--to"] {
+                if below(rng, 3) > 0 {
+                    a.push(opt.into());
+                    a.push(value(rng));
+                }
+            }
+            a.push(if below(rng, 2) == 0 {
+                "--json".into()
+            } else {
+                "--plot".into()
+            });
+            if a.last().is_some_and(|x| x == "--plot") {
+                a.push(png);
+            }
+            a
+        }
         0 => {
             let mut a = s(&["run", &scene, "--out", &out, "--quiet", "--threads"]);
             let ok = ["1", "2", "3"][below(rng, 3)].to_string();
@@ -181,6 +202,40 @@ fn fixtures(d: &Path) {
         id += 1;
     }
     std::fs::write(d.join("final.csv"), fin).unwrap();
+    // a "drum": a closed box mesh turning about the z axis through its centre, a lattice of
+    // spheres filling its lower half, three snapshots
+    std::fs::write(d.join("drum.stl"), box_stl(0.1, 0.1, 0.02, &[], false)).unwrap();
+    let mut bed = String::from("id,x,y,z\n");
+    for (k, (i, j)) in (0..18).flat_map(|i| (0..9).map(move |j| (i, j))).enumerate() {
+        bed += &format!(
+            "{},{},{},0.01\n",
+            k + 1,
+            0.0055 + 0.00505 * i as f64,
+            0.0055 + 0.00505 * j as f64
+        );
+    }
+    std::fs::write(d.join("bed.csv"), bed).unwrap();
+    std::fs::write(
+        d.join("drum.toml"),
+        "[simulation]\ndt = 1e-5\nend_time = 0.002\ngravity = [0.0, -9.81, 0.0]\n[materials.glass]\ndensity = 2500.0\n\
+         youngs_modulus = 1e7\npoisson_ratio = 0.3\n[interactions.default]\nrestitution = 0.5\nfriction = 0.5\n\
+         [shapes.ball]\nkind = \"sphere\"\ndiameter = 0.005\n[particles.bed]\nkind = \"file\"\nfile = \"bed.csv\"\nshape = \"ball\"\n\
+         material = \"glass\"\n[walls.drum]\nkind = \"mesh\"\nfile = \"drum.stl\"\nmaterial = \"glass\"\n\
+         motion = { rotate = { origin = [0.05, 0.05, 0.0], axis = [0.0, 0.0, 1.0], period = 3.0 } }\n\
+         [output]\nevery = 0.001\nvtk = true\n",
+    )
+    .unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_talus"))
+        .args(["run", d.join("drum.toml").to_str().unwrap(), "--out"])
+        .arg(d.join("drum_run"))
+        .arg("--quiet")
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "the drum fixture: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
 }
 
 fn fuzz(n: usize, seed: u64) {

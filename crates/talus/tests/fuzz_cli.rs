@@ -1,8 +1,9 @@
 //! A fuzz loop (fixed seed) over the numeric command-line arguments of every subcommand: the
 //! binary is spawned with random values (special values, random magnitudes and signs, text)
 //! and must exit 0 or 2 within a time limit, never panic, and never print NaN or infinity
-//! (the documented `flank_angle_deg=nan` of `repose` excepted); `drum` runs on a small rotating-box run. The default run is about
-//! three hundred executions; the `#[ignore]`d `_long` test runs 2000.
+//! (the documented `flank_angle_deg=nan` of `repose` excepted); `drum` reads a small
+//! rotating-box run. The default run is about three hundred executions; the `#[ignore]`d
+//! `_long` test runs 2000.
 
 use std::path::Path;
 use std::process::{Command, Stdio};

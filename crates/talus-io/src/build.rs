@@ -177,6 +177,7 @@ fn settings(ls: &LoadedScene, errs: &mut Vec<InputError>) -> Settings {
             min: v3(d.min),
             max: v3(d.max),
         }),
+        periodic: s.domain.as_ref().map_or([false; 3], |d| d.periodic),
         contact: ContactOptions {
             limit_force: s.contact.limit_force,
             tangential_damping: s.contact.tangential_damping,

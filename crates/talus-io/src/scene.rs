@@ -62,6 +62,13 @@ pub struct DomainSec {
     pub min: [f64; 3],
     /// Upper corner.
     pub max: [f64; 3],
+    /// Axes along which the box repeats.
+    #[serde(default, skip_serializing_if = "is_not_periodic")]
+    pub periodic: [bool; 3],
+}
+
+fn is_not_periodic(p: &[bool; 3]) -> bool {
+    !p.iter().any(|&a| a)
 }
 
 /// `[neighbor]` (a Talus extension of the contract).

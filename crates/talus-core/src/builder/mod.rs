@@ -119,6 +119,9 @@ pub struct Settings {
     pub skin: Option<Real>,
     /// Particles leaving this box are removed.
     pub domain: Option<Aabb>,
+    /// Axes along which the domain repeats (particles leaving through a face come back through
+    /// the opposite one; pairs meet across it).
+    pub periodic: [bool; 3],
     /// Contact-law options.
     pub contact: ContactOptions,
     /// Re-sort by cell every this many steps (0: never).
@@ -134,6 +137,7 @@ impl Settings {
             gravity: Vec3::ZERO,
             skin: None,
             domain: None,
+            periodic: [false; 3],
             contact: ContactOptions::default(),
             sort_every: 1000,
         }
@@ -520,6 +524,15 @@ impl SceneBuilder {
             }
         }
         errs.extend(self.add_streams(&mut sim));
+        if s.periodic.iter().any(|&a| a) {
+            if let Err(why) = sim.set_periodic(s.periodic) {
+                errs.push(BuildError::new(
+                    "domain.periodic",
+                    why,
+                    "enlarge the domain along the periodic axes, or remove the plane walls across them",
+                ));
+            }
+        }
         if spread_out {
             errs.extend(checks::overlaps(&sim));
         }

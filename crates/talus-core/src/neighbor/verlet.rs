@@ -118,8 +118,9 @@ pub struct SavedHistory {
 
 impl PairList {
     /// Saves the histories that may survive the rebuild: touched pairs that overlap now, keyed
-    /// by (lower id, higher id) and oriented from the lower id.
-    pub fn save(&self, p: &Particles, saved: &mut SavedHistory) {
+    /// by (lower id, higher id) and oriented from the lower id; `per`: the periodic axes, if
+    /// any (pairs meet through the nearest image).
+    pub fn save(&self, p: &Particles, per: Option<&crate::math::Periodic>, saved: &mut SavedHistory) {
         saved.pairs.clear();
         for (k, &[i, j]) in self.pairs.iter().enumerate() {
             if !self.touched[k] {
@@ -127,7 +128,8 @@ impl PairList {
             }
             let (i, j) = (i as usize, j as usize);
             let rsum = p.radius[i] + p.radius[j];
-            if p.pos[i].distance_squared(p.pos[j]) < rsum * rsum {
+            let xj = crate::math::Periodic::image_of(per, p.pos[i], p.pos[j]);
+            if p.pos[i].distance_squared(xj) < rsum * rsum {
                 let (a, b) = (p.id[i], p.id[j]);
                 let h = History {
                     shear: self.shear[k],
@@ -173,6 +175,83 @@ impl PairList {
         for c in chunks {
             self.pairs.extend_from_slice(&c);
         }
+        self.finish(p, saved);
+    }
+
+    /// Rebuilds the list as [`Self::build`] does in a box with periodic axes `per`: the
+    /// particles within a pair's reach of a periodic face are imaged across it, the grid is
+    /// built on the particles and their images, and a pair through an image is listed once
+    /// (found from the side of its lower index); the force stage takes the nearest image.
+    pub fn build_periodic(
+        &mut self,
+        p: &Particles,
+        per: &crate::math::Periodic,
+        grid: &mut CellGrid,
+        skin: Real,
+        saved: &SavedHistory,
+    ) {
+        let n = p.len();
+        let rmax = p.radius.iter().copied().fold(0.0, Real::max);
+        let reach = 2.0 * rmax + skin;
+        // the images: (position, original index)
+        let mut pos = p.pos.clone();
+        let mut orig: Vec<u32> = (0..n as u32).collect();
+        for i in 0..n {
+            let x = p.pos[i];
+            // per axis the one shift that brings the particle within reach beyond a face (the
+            // box is over twice the reach, so there is at most one), then every combination
+            let mut shift = [0.0 as Real; 3];
+            for a in (0..3).filter(|&a| per.axes[a]) {
+                if x[a] < per.min[a] + reach {
+                    shift[a] = per.len[a];
+                } else if x[a] >= per.min[a] + per.len[a] - reach {
+                    shift[a] = -per.len[a];
+                }
+            }
+            for mask in 1..8u32 {
+                if (0..3).any(|a| mask & (1 << a) != 0 && shift[a] == 0.0) {
+                    continue;
+                }
+                let pick = |a: usize| if mask & (1 << a) != 0 { shift[a] } else { 0.0 };
+                pos.push(x + Vec3::new(pick(0), pick(1), pick(2)));
+                orig.push(i as u32);
+            }
+        }
+        grid.build(&pos, reach);
+        let mut found: Vec<[u32; 2]> = Vec::new();
+        for e in 0..pos.len() {
+            let (xe, oe) = (pos[e], orig[e] as usize);
+            grid.for_each_forward(grid.cell_of[e], e as u32, |f| {
+                let of = orig[f as usize] as usize;
+                let (real_e, real_f) = (e < n, (f as usize) < n);
+                if (!real_e && !real_f) || oe == of || (p.fixed[oe] && p.fixed[of]) {
+                    return;
+                }
+                // a pair through an image is met twice (each particle against the other's
+                // image): keep it where the real one has the lower index
+                if real_e != real_f {
+                    let real = if real_e { oe } else { of };
+                    if real != oe.min(of) {
+                        return;
+                    }
+                }
+                let cut = p.radius[oe] + p.radius[of] + skin;
+                if xe.distance_squared(pos[f as usize]) <= cut * cut {
+                    found.push([oe.min(of) as u32, oe.max(of) as u32]);
+                }
+            });
+        }
+        found.sort_unstable();
+        found.dedup();
+        self.pairs = found;
+        // the grid the caller keeps is that of the real particles
+        grid.build(&p.pos, reach);
+        self.finish(p, saved);
+    }
+
+    /// The columns of a new pair list: cut-offs, histories restored by identity, blocks.
+    fn finish(&mut self, p: &Particles, saved: &SavedHistory) {
+        let n = p.len();
         // The 27-cell scan visits j in cell order; sort each i's run by j so the list does not
         // depend on how the grid happened to be laid out.
         self.pairs.par_sort_unstable();

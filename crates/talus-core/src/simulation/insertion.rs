@@ -120,10 +120,30 @@ impl Simulation {
             let reach = p.radius.iter().copied().fold(0.0, Real::max) + s.r_max;
             let b = s.bounds();
             let (lo, hi) = (b.min - Vec3::splat(reach), b.max + Vec3::splat(reach));
-            let near: Vec<(Vec3, Real)> = (0..p.len())
-                .filter(|&i| p.pos[i].cmpge(lo).all() && p.pos[i].cmple(hi).all())
+            let inside = |x: Vec3| x.cmpge(lo).all() && x.cmple(hi).all();
+            let mut near: Vec<(Vec3, Real)> = (0..p.len())
+                .filter(|&i| inside(p.pos[i]))
                 .map(|i| (p.pos[i], p.radius[i]))
                 .collect();
+            // with periodic axes, the images of particles across the faces are obstacles too
+            if let Some(per) = &self.periodic {
+                for i in 0..p.len() {
+                    for mask in 1..27u32 {
+                        let (mut shift, mut ok) = (Vec3::ZERO, true);
+                        for a in 0..3 {
+                            let k = (mask / 3u32.pow(a as u32)) % 3;
+                            if k != 0 {
+                                ok &= per.axes[a];
+                                shift[a] = if k == 1 { per.len[a] } else { -per.len[a] };
+                            }
+                        }
+                        let x = p.pos[i] + shift;
+                        if ok && inside(x) {
+                            near.push((x, p.radius[i]));
+                        }
+                    }
+                }
+            }
             let density = self.materials[s.spec.material as usize].density;
             // past every id in use (the API may have added particles with larger ids)
             let mut next =

@@ -191,6 +191,8 @@ pub struct Simulation {
     /// Continuous insertion: the streams and their state.
     streams: Vec<crate::insert::Stream>,
     insertion: InsertionState,
+    /// Periodic axes of the domain (`None`: none).
+    periodic: Option<crate::math::Periodic>,
 }
 
 impl Simulation {
@@ -245,6 +247,7 @@ impl Simulation {
             pos_step: 0,
             streams: Vec::new(),
             insertion: InsertionState::default(),
+            periodic: None,
         }
     }
 
@@ -438,6 +441,64 @@ impl Simulation {
         self.motions[wall] = motion;
         self.stale = true;
         Ok(())
+    }
+
+    /// Makes the domain's `axes` periodic (all false: none): a particle leaving through one face
+    /// comes back through the opposite one, and pairs meet through the nearest image. Needs a
+    /// domain at least 2 (2 r_max + skin) long along each periodic axis (r_max: the largest
+    /// particle now or to come from a stream), and no plane wall facing a periodic axis. The
+    /// lists are rebuilt before the next step.
+    pub fn set_periodic(&mut self, axes: [bool; 3]) -> Result<(), String> {
+        if !axes.iter().any(|&a| a) {
+            self.periodic = None;
+            self.stale = true;
+            return Ok(());
+        }
+        let d = self
+            .config
+            .domain
+            .ok_or("periodic axes need a domain: the box that repeats")?;
+        let len = d.max - d.min;
+        let r_max = self
+            .particles
+            .radius
+            .iter()
+            .copied()
+            .chain(
+                self.streams
+                    .iter()
+                    .map(|s| crate::insert::largest_radius(&s.spec.draw, &self.shapes)),
+            )
+            .fold(0.0, Real::max);
+        let reach = 2.0 * r_max + self.config.skin;
+        for (a, name) in ["x", "y", "z"].iter().enumerate() {
+            if axes[a] && (len[a].is_nan() || len[a] <= 2.0 * reach) {
+                return Err(format!(
+                    "the domain is {:.4e} m along the periodic {name} axis; it must exceed twice the reach of a pair, 2 (2 r_max + skin) = {:.4e} m",
+                    len[a],
+                    2.0 * reach
+                ));
+            }
+        }
+        for w in &self.walls {
+            if let Wall::Plane { normal, .. } = w {
+                if let Some(a) = (0..3).find(|&a| axes[a] && normal[a].abs() > 1e-12) {
+                    return Err(format!(
+                        "a plane wall with normal {:?} faces the periodic {} axis (a periodic box has no walls across it)",
+                        normal.to_array(),
+                        ["x", "y", "z"][a]
+                    ));
+                }
+            }
+        }
+        self.periodic = Some(crate::math::Periodic { min: d.min, len, axes });
+        self.stale = true;
+        Ok(())
+    }
+
+    /// The periodic axes, if any.
+    pub fn periodic(&self) -> Option<&crate::math::Periodic> {
+        self.periodic.as_ref()
     }
 
     /// The load the particles put on each wall at the last force evaluation: force, and torque

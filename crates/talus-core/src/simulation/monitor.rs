@@ -128,7 +128,8 @@ impl Simulation {
             if p.rigid[i] || p.rigid[j] {
                 continue;
             }
-            let delta = p.radius[i] + p.radius[j] - p.pos[i].distance(p.pos[j]);
+            let xj = crate::math::Periodic::image_of(self.periodic.as_ref(), p.pos[i], p.pos[j]);
+            let delta = p.radius[i] + p.radius[j] - p.pos[i].distance(xj);
             if delta > 0.0 {
                 let reff = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
                 let yeff = self
@@ -216,7 +217,8 @@ impl Simulation {
             if p.rigid[i] || p.rigid[j] {
                 continue;
             }
-            let n = (p.pos[j] - p.pos[i]).normalize_or_zero();
+            let xj = crate::math::Periodic::image_of(self.periodic.as_ref(), p.pos[i], p.pos[j]);
+            let n = (xj - p.pos[i]).normalize_or_zero();
             v_pair = v_pair.max((p.vel[i] - p.vel[j]).dot(n));
         }
         let mut v_wall: Real = 0.0;

@@ -17,8 +17,14 @@ impl Simulation {
     /// sorts whenever sorting is on).
     pub(super) fn rebuild(&mut self, count: bool) {
         let nb = &mut self.nb;
-        nb.pairs.save(&self.particles, &mut nb.saved);
+        nb.pairs.save(&self.particles, self.periodic.as_ref(), &mut nb.saved);
         nb.walls.save(&self.particles, &mut nb.saved);
+        // a particle that left through a periodic face comes back through the opposite one
+        if let Some(per) = &self.periodic {
+            for x in &mut self.particles.pos {
+                *x = per.wrap(*x);
+            }
+        }
         let n = self.particles.len();
         let mut order: Vec<usize> = match &self.config.domain {
             Some(d) => (0..n).filter(|&i| d.contains(self.particles.pos[i])).collect(),
@@ -52,8 +58,15 @@ impl Simulation {
         }
         // the integrator's per-particle factors follow the storage order
         self.kick.compute(&self.particles, self.config.dt);
-        nb.grid.build(&self.particles.pos, cell);
-        nb.pairs.build(&self.particles, &nb.grid, self.config.skin, &nb.saved);
+        match &self.periodic {
+            Some(per) => nb
+                .pairs
+                .build_periodic(&self.particles, per, &mut nb.grid, self.config.skin, &nb.saved),
+            None => {
+                nb.grid.build(&self.particles.pos, cell);
+                nb.pairs.build(&self.particles, &nb.grid, self.config.skin, &nb.saved);
+            }
+        }
         let step = self.pos_step;
         self.update_poses(step);
         let nb = &mut self.nb;
@@ -125,7 +138,8 @@ impl Simulation {
                         None => return,
                     }
                 } else {
-                    p.radius[i] + p.radius[j] - p.pos[i].distance(p.pos[j])
+                    let xj = crate::math::Periodic::image_of(self.periodic.as_ref(), p.pos[i], p.pos[j]);
+                    p.radius[i] + p.radius[j] - p.pos[i].distance(xj)
                 };
                 if d > tolerance * self.overlap_size(i).min(self.overlap_size(j)) {
                     out.push((p.id[i].min(p.id[j]), p.id[i].max(p.id[j]), d));
@@ -149,7 +163,8 @@ impl Simulation {
     /// over its contact area; docs/volumetric-model.md), or `None` when they do not overlap.
     fn mesh_overlap_depth(&self, i: usize, j: usize, clip: &mut ClipScratch) -> Option<Real> {
         let p = &self.particles;
-        if p.pos[i].distance(p.pos[j]) >= p.radius[i] + p.radius[j] {
+        let xj = crate::math::Periodic::image_of(self.periodic.as_ref(), p.pos[i], p.pos[j]);
+        if p.pos[i].distance(xj) >= p.radius[i] + p.radius[j] {
             return None;
         }
         let convex = |k: usize| match self.shapes.get(p.shape[k] as usize) {
@@ -158,7 +173,7 @@ impl Simulation {
         };
         let (a, b) = (convex(i)?, convex(j)?);
         let mut witness = NO_WITNESS;
-        let g = mesh_mesh::contact(a, p.pos[i], p.orient[i], b, p.pos[j], p.orient[j], &mut witness, clip)?;
+        let g = mesh_mesh::contact(a, p.pos[i], p.orient[i], b, xj, p.orient[j], &mut witness, clip)?;
         let area = g.area_vector.length();
         (area > 0.0).then(|| g.volume / area)
     }
@@ -168,14 +183,15 @@ impl Simulation {
     /// when they do not overlap.
     fn sphere_body_depth(&self, s: usize, b: usize) -> Option<Real> {
         let p = &self.particles;
-        if p.pos[s].distance(p.pos[b]) >= p.radius[s] + p.radius[b] {
+        let xb = crate::math::Periodic::image_of(self.periodic.as_ref(), p.pos[s], p.pos[b]);
+        if p.pos[s].distance(xb) >= p.radius[s] + p.radius[b] {
             return None;
         }
         let a = match self.shapes.get(p.shape[b] as usize) {
             Some(Shape::Mesh(m)) => m.convex.as_ref()?,
             _ => return None,
         };
-        let y = p.orient[b].inverse() * (p.pos[s] - p.pos[b]);
+        let y = p.orient[b].inverse() * (p.pos[s] - xb);
         let (q, outside) = crate::geometry::sphere_mesh::nearest(a, y);
         let d = q.distance(y);
         let depth = if outside { p.radius[s] - d } else { p.radius[s] + d };

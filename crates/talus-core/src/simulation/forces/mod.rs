@@ -49,6 +49,7 @@ impl Simulation {
             lanes: self.lanes,
             gravity: self.gravity_acc,
             external: self.external,
+            periodic: self.periodic,
         };
         let pl = &mut self.nb.pairs;
         let wl = &mut self.nb.walls;
@@ -289,6 +290,16 @@ struct ForceCtx<'a> {
     gravity: Vec3,
     /// Add `Particles::ext_force` and `ext_torque` (some particle carries an external load).
     external: bool,
+    /// Periodic axes: a pair meets through the nearest image of j.
+    periodic: Option<crate::math::Periodic>,
+}
+
+impl ForceCtx<'_> {
+    /// Where particle j meets particle i: its nearest image (itself without periodic axes).
+    #[inline(always)]
+    fn pos_j(&self, i: usize, j: usize) -> Vec3 {
+        crate::math::Periodic::image_of(self.periodic.as_ref(), self.p.pos[i], self.p.pos[j])
+    }
 }
 
 /// A run of the pair list (`base` is the index of its first pair) with its scratch space.
@@ -513,14 +524,14 @@ impl ForceCtx<'_> {
                 // cut-off column (the same bits), which is then not streamed
                 for (k, &[i, j]) in ch.pairs[k0..k1].iter().enumerate() {
                     let (i, j) = (i as usize, j as usize);
-                    let rsq = (p.pos[i] - p.pos[j]).length_squared();
+                    let rsq = (p.pos[i] - self.pos_j(i, j)).length_squared();
                     let rsum = p.radius[i] + p.radius[j];
                     cand[m] = (k0 + k) as u32;
                     m += (rsq < rsum * rsum) as usize;
                 }
             } else {
                 for (k, (&[i, j], &cut_sq)) in ch.pairs[k0..k1].iter().zip(&ch.cut_sq[k0..k1]).enumerate() {
-                    let rsq = (p.pos[i as usize] - p.pos[j as usize]).length_squared();
+                    let rsq = (p.pos[i as usize] - self.pos_j(i as usize, j as usize)).length_squared();
                     cand[m] = (k0 + k) as u32;
                     m += (rsq < cut_sq) as usize;
                 }
@@ -556,7 +567,7 @@ impl ForceCtx<'_> {
                     let k = group[if l < group.len() { l } else { 0 }] as usize;
                     let [i, j] = ch.pairs[k];
                     let (i, j) = (i as usize, j as usize);
-                    let dx = p.pos[i] - p.pos[j];
+                    let dx = p.pos[i] - self.pos_j(i, j);
                     b.dx.set(l, dx);
                     b.rsq.0[l] = dx.length_squared();
                     b.ri.0[l] = p.radius[i];
@@ -633,7 +644,7 @@ impl ForceCtx<'_> {
         clip: &mut ClipScratch,
     ) -> Option<(PairForce, Real)> {
         let p = self.p;
-        let dx = p.pos[i] - p.pos[j];
+        let dx = p.pos[i] - self.pos_j(i, j);
         let rsq = dx.length_squared();
         if rsq >= cut_sq {
             return None;
@@ -650,7 +661,7 @@ impl ForceCtx<'_> {
                 self.shapes,
                 self.table,
                 &self.opt,
-                (s, b),
+                (s, b, self.pos_j(s, b)),
                 hist,
                 self.dt,
                 self.update,
@@ -682,7 +693,7 @@ impl ForceCtx<'_> {
                 self.table,
                 &self.opt,
                 i,
-                j,
+                (j, self.pos_j(i, j)),
                 hist,
                 witness,
                 clip,
@@ -744,7 +755,8 @@ fn body(p: &Particles, i: usize) -> BodyState {
     }
 }
 
-/// Volumetric contact of two mesh bodies; `None` when they do not overlap.
+/// Volumetric contact of two mesh bodies, j at `xj` (its nearest image); `None` when they do
+/// not overlap.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn mesh_pair(
@@ -753,7 +765,7 @@ fn mesh_pair(
     table: &PairTable,
     opt: &ContactOptions,
     i: usize,
-    j: usize,
+    (j, xj): (usize, Vec3),
     hist: &mut crate::contact::History,
     witness: &mut u32,
     clip: &mut ClipScratch,
@@ -761,7 +773,7 @@ fn mesh_pair(
     update: bool,
 ) -> Option<(PairForce, Real)> {
     let (a, b) = (convex_of(shapes, p, i)?, convex_of(shapes, p, j)?);
-    let g = mesh_mesh::contact(a, p.pos[i], p.orient[i], b, p.pos[j], p.orient[j], witness, clip)?;
+    let g = mesh_mesh::contact(a, p.pos[i], p.orient[i], b, xj, p.orient[j], witness, clip)?;
     let par = table.get(p.material[i] as usize, p.material[j] as usize);
     let c_l = 0.5 * (curvature_of(shapes, p, i) + curvature_of(shapes, p, j));
     Some(volumetric::force(
@@ -769,7 +781,7 @@ fn mesh_pair(
         opt,
         &g,
         &body(p, i),
-        &body(p, j),
+        &BodyState { x: xj, ..body(p, j) },
         c_l,
         false,
         hist,

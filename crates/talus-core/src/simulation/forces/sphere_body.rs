@@ -12,9 +12,9 @@ use crate::particles::Particles;
 use crate::shape::Shape;
 use crate::Real;
 
-/// Sphere `s` against mesh body `b`; `hist` is the pair's history oriented from `s` (the
-/// sphere's tangential spring). `Some((force on the sphere, torque on the sphere, torque on
-/// the body), δ)` in contact.
+/// Sphere `s` against mesh body `b` at `xb` (its nearest image); `hist` is the pair's history
+/// oriented from `s` (the sphere's tangential spring). `Some((force on the sphere, torque on
+/// the sphere, torque on the body), δ)` in contact.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 pub(super) fn contact(
@@ -22,14 +22,14 @@ pub(super) fn contact(
     shapes: &[Shape],
     table: &PairTable,
     opt: &ContactOptions,
-    (s, b): (usize, usize),
+    (s, b, xb): (usize, usize, crate::Vec3),
     hist: &mut History,
     dt: Real,
     update: bool,
 ) -> Option<(PairForce, Real)> {
     let a = convex_of(shapes, p, b)?;
     let r = p.radius[s];
-    let (xb, qb) = (p.pos[b], p.orient[b]);
+    let qb = p.orient[b];
     let y = qb.inverse() * (p.pos[s] - xb);
     if y.length_squared() > (a.origin_radius + r) * (a.origin_radius + r) {
         return None;

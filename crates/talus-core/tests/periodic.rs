@@ -277,3 +277,22 @@ fn boxes_too_small_without_a_domain_or_faced_by_a_wall_are_refused() {
     // the wall faces x only: y and z may repeat
     assert!(s.set_periodic([false, true, true]).is_ok());
 }
+
+#[test]
+fn overlaps_across_a_periodic_face_are_found() {
+    let l = 0.05;
+    let box_ = Aabb {
+        min: Vec3::ZERO,
+        max: Vec3::splat(l),
+    };
+    let parts = [
+        (Vec3::new(0.001, 0.02, 0.02), Vec3::ZERO),
+        (Vec3::new(l - 0.001, 0.02, 0.02), Vec3::ZERO),
+    ];
+    let mut s = sim(&parts, 0.003, vec![], Vec3::ZERO, Some(box_), None);
+    assert!(s.initial_overlaps(0.01).is_empty(), "apart inside the box");
+    s.set_periodic([true, false, false]).unwrap();
+    let o = s.initial_overlaps(0.01);
+    assert_eq!(o.len(), 1, "{o:?}");
+    assert!((o[0].2 - 0.004).abs() < 1e-12, "{o:?}");
+}

@@ -117,34 +117,48 @@ impl Simulation {
         grid.build(&p.pos, 2.0 * rmax);
         let mut out = Vec::new();
         let mut clip = ClipScratch::default();
-        for i in 0..p.len() {
-            if out.len() >= limit {
-                break;
+        let mut pair = |i: usize, j: usize, out: &mut Vec<(u64, u64, Real)>| {
+            if out.len() >= limit || (p.fixed[i] && p.fixed[j]) {
+                return;
             }
-            grid.for_each_near(grid.cell_of[i], |j| {
-                let j = j as usize;
-                if j <= i || out.len() >= limit || (p.fixed[i] && p.fixed[j]) {
-                    return;
+            let d = if p.rigid[i] && p.rigid[j] {
+                match self.mesh_overlap_depth(i, j, &mut clip) {
+                    Some(d) => d,
+                    None => return,
                 }
-                let d = if p.rigid[i] && p.rigid[j] {
-                    match self.mesh_overlap_depth(i, j, &mut clip) {
-                        Some(d) => d,
-                        None => return,
-                    }
-                } else if p.rigid[i] || p.rigid[j] {
-                    let (s, b) = if p.rigid[i] { (j, i) } else { (i, j) };
-                    match self.sphere_body_depth(s, b) {
-                        Some(d) => d,
-                        None => return,
-                    }
-                } else {
-                    let xj = crate::math::Periodic::image_of(self.periodic.as_ref(), p.pos[i], p.pos[j]);
-                    p.radius[i] + p.radius[j] - p.pos[i].distance(xj)
-                };
-                if d > tolerance * self.overlap_size(i).min(self.overlap_size(j)) {
-                    out.push((p.id[i].min(p.id[j]), p.id[i].max(p.id[j]), d));
+            } else if p.rigid[i] || p.rigid[j] {
+                let (s, b) = if p.rigid[i] { (j, i) } else { (i, j) };
+                match self.sphere_body_depth(s, b) {
+                    Some(d) => d,
+                    None => return,
                 }
-            });
+            } else {
+                let xj = crate::math::Periodic::image_of(self.periodic.as_ref(), p.pos[i], p.pos[j]);
+                p.radius[i] + p.radius[j] - p.pos[i].distance(xj)
+            };
+            if d > tolerance * self.overlap_size(i).min(self.overlap_size(j)) {
+                out.push((p.id[i].min(p.id[j]), p.id[i].max(p.id[j]), d));
+            }
+        };
+        if let Some(per) = &self.periodic {
+            // across the faces too: the pairs of a periodic list without skin
+            let mut list = crate::neighbor::PairList::default();
+            list.build_periodic(p, per, &mut grid, 0.0, &Default::default());
+            for &[i, j] in &list.pairs {
+                pair(i as usize, j as usize, &mut out);
+            }
+        } else {
+            for i in 0..p.len() {
+                if out.len() >= limit {
+                    break;
+                }
+                grid.for_each_near(grid.cell_of[i], |j| {
+                    let j = j as usize;
+                    if j > i {
+                        pair(i, j, &mut out);
+                    }
+                });
+            }
         }
         out.sort_by_key(|a| (a.0, a.1));
         out

@@ -519,9 +519,18 @@ impl ForceCtx<'_> {
         let npairs = ch.pairs.len();
         for k0 in (0..npairs).step_by(RUN) {
             let k1 = (k0 + RUN).min(npairs);
-            if self.lanes {
+            if self.lanes && self.periodic.is_none() {
                 // spheres: (r_i + r_j)² from the radii, as the list build computes its
                 // cut-off column (the same bits), which is then not streamed
+                for (k, &[i, j]) in ch.pairs[k0..k1].iter().enumerate() {
+                    let (i, j) = (i as usize, j as usize);
+                    let rsq = (p.pos[i] - p.pos[j]).length_squared();
+                    let rsum = p.radius[i] + p.radius[j];
+                    cand[m] = (k0 + k) as u32;
+                    m += (rsq < rsum * rsum) as usize;
+                }
+            } else if self.lanes {
+                // the same through the nearest image
                 for (k, &[i, j]) in ch.pairs[k0..k1].iter().enumerate() {
                     let (i, j) = (i as usize, j as usize);
                     let rsq = (p.pos[i] - self.pos_j(i, j)).length_squared();

@@ -1,11 +1,12 @@
 //! The coupled run behind the C interface, in safe Rust: a Talus scene whose mesh bodies are
 //! projected on the flow solver's mesh through their solid fraction λ (exact for convex bodies,
 //! `talus_core::fv`), the solver's loads frozen on the bodies over the DEM sub-steps of one
-//! flow step (docs/interface.md, "C interface for flow solvers").
+//! flow step (docs/interface.md, "C interface for flow solvers"). Spheres stand in λ for a
+//! volume-matched icosphere.
 
 use std::path::Path;
 use talus_core::fv::PolyMesh;
-use talus_core::geometry::convex::ClipScratch;
+use talus_core::geometry::convex::{ClipScratch, ConvexPolyhedron};
 use talus_core::shape::Shape;
 use talus_core::{Simulation, Vec3};
 
@@ -141,12 +142,31 @@ pub struct Coupling {
     mesh: Option<Mesh>,
     overlaps: Vec<Overlap>,
     scratch: ClipScratch,
+    /// The polytope standing for a sphere of each radius (keyed by the radius's bits).
+    spheres: Vec<(u64, ConvexPolyhedron)>,
+}
+
+/// Subdivisions of the icosahedron that stands for a sphere in λ: 1280 faces, edges of 0.09 R.
+pub const SPHERE_SUBDIVISIONS: u32 = 3;
+
+/// The polytope that stands for a sphere of radius `r` in λ: the icosphere of
+/// [`SPHERE_SUBDIVISIONS`] scaled to the sphere's volume (so Σ λ V is the sphere's volume to
+/// round-off, and buoyancy and forcing see the same volume), centred on its centre.
+pub fn sphere_polytope(r: f64) -> Result<ConvexPolyhedron, String> {
+    let unit = talus_core::mesh::primitives::icosphere(SPHERE_SUBDIVISIONS, 1.0);
+    let v = talus_core::mesh::mass::mass_properties(&unit).volume;
+    let f = r * (4.0 / 3.0 * std::f64::consts::PI / v).cbrt();
+    let scaled = talus_core::mesh::TriMesh {
+        vertices: unit.vertices.iter().map(|x| *x * f).collect(),
+        triangles: unit.triangles,
+    };
+    ConvexPolyhedron::from_mesh(&scaled)
 }
 
 impl Coupling {
     /// A coupled run of the scene at `path` (a Talus scene TOML; `sets` as `--set`). Its
-    /// particles must be convex mesh bodies (spheres are not projected yet), and it may not
-    /// insert particles while it runs.
+    /// particles must be spheres (projected through [`sphere_polytope`]) or convex mesh bodies,
+    /// and it may not insert particles while it runs.
     pub fn from_scene(path: &Path, sets: &[String]) -> Result<Self, String> {
         let ls = talus_io::scene::load(path, sets).map_err(|e| e.to_string())?;
         let built = talus_io::build::build(&ls)
@@ -156,12 +176,19 @@ impl Coupling {
             return Err("a coupled scene may not have streams (bodies are fixed in number)".into());
         }
         let p = sim.particles();
+        let mut spheres: Vec<(u64, ConvexPolyhedron)> = Vec::new();
         for i in 0..p.len() {
+            if !p.rigid[i] {
+                let r = p.radius[i];
+                if !spheres.iter().any(|(bits, _)| *bits == r.to_bits()) {
+                    spheres.push((r.to_bits(), sphere_polytope(r)?));
+                }
+                continue;
+            }
             let convex = matches!(sim.shapes().get(p.shape[i] as usize), Some(Shape::Mesh(m)) if m.convex.is_some());
-            if !p.rigid[i] || !convex {
+            if !convex {
                 return Err(format!(
-                    "particle {} is a sphere: coupled scenes take convex mesh bodies only (spheres are not projected yet); \
-                     model it as a mesh, e.g. shapes/polyhedron.stl",
+                    "particle {} is not convex: coupled scenes take spheres and convex mesh bodies",
                     p.id[i]
                 ));
             }
@@ -175,6 +202,7 @@ impl Coupling {
             mesh: None,
             overlaps: Vec::new(),
             scratch: ClipScratch::default(),
+            spheres,
         })
     }
 
@@ -260,14 +288,26 @@ impl Coupling {
         let p = self.sim.particles();
         let mut out = Vec::new();
         for (b, &i) in idx.iter().enumerate() {
-            let Some(Shape::Mesh(shape)) = self.sim.shapes().get(p.shape[i] as usize) else {
-                return Err(format!("body {} has no mesh shape", p.id[i]));
+            let (convex, q) = if p.rigid[i] {
+                let Some(Shape::Mesh(shape)) = self.sim.shapes().get(p.shape[i] as usize) else {
+                    return Err(format!("body {} has no mesh shape", p.id[i]));
+                };
+                let c = shape
+                    .convex
+                    .as_ref()
+                    .ok_or_else(|| format!("body {} is not convex", p.id[i]))?;
+                (c, p.orient[i])
+            } else {
+                let bits = p.radius[i].to_bits();
+                let c = self
+                    .spheres
+                    .iter()
+                    .find(|(r, _)| *r == bits)
+                    .map(|(_, c)| c)
+                    .ok_or_else(|| format!("sphere {} has a radius the run did not start with", p.id[i]))?;
+                (c, talus_core::Quat::IDENTITY)
             };
-            let convex = shape
-                .convex
-                .as_ref()
-                .ok_or_else(|| format!("body {} is not convex", p.id[i]))?;
-            let (q, x) = (p.orient[i], p.pos[i]);
+            let x = p.pos[i];
             let near = mesh.cells_near(q * convex.centre + x, convex.bounding_radius);
             for f in mesh.poly.solid_fractions(convex, (q, x), near, &mut self.scratch)? {
                 out.push(Overlap {
@@ -384,8 +424,8 @@ impl Coupling {
         self.indices()
             .into_iter()
             .map(|i| match self.sim.shapes().get(p.shape[i] as usize) {
-                Some(Shape::Mesh(m)) => (m.volume, p.mass[i]),
-                _ => (0.0, p.mass[i]),
+                Some(Shape::Mesh(m)) if p.rigid[i] => (m.volume, p.mass[i]),
+                _ => (4.0 / 3.0 * std::f64::consts::PI * p.radius[i].powi(3), p.mass[i]),
             })
             .collect()
     }

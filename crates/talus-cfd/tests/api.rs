@@ -296,13 +296,13 @@ fn bad_arguments_and_inputs_are_status_codes_with_a_message() {
     assert_eq!(unsafe { talus_cfd_body_count(null()) }, -1);
     assert_eq!(unsafe { talus_cfd_checksum(null()) }, 0);
     unsafe { talus_cfd_destroy(null_mut()) };
-    // a sphere scene is refused, saying why
-    let spheres = scene(
+    // a scene with streams is refused, saying why
+    let streams = scene(
         &d,
-        "[shapes.ball]\nkind = \"sphere\"\ndiameter = 0.002\n[particles.balls]\nkind = \"pack\"\nregion = { box = { min = [0.05, 0.05, 0.05], max = [0.06, 0.06, 0.06] } }\ncount = 3\nshape = \"ball\"\nmaterial = \"solid\"\n",
+        "[shapes.ball]\nkind = \"sphere\"\ndiameter = 0.002\n[particles.pour]\nkind = \"stream\"\ninlet = { box = { min = [0.05, 0.05, 0.05], max = [0.06, 0.06, 0.06] } }\nrate = 100.0\nshape = \"ball\"\nmaterial = \"solid\"\n",
     );
-    assert!(create(&spheres).is_null());
-    assert!(last_error().contains("sphere"), "{}", last_error());
+    assert!(create(&streams).is_null());
+    assert!(last_error().contains("stream"), "{}", last_error());
     let h = create(&scene(&d, ""));
     assert!(!h.is_null());
     // before a mesh
@@ -410,4 +410,86 @@ fn a_c_program_drives_the_interface_through_the_header_and_the_shared_library() 
         "{out}{}",
         String::from_utf8_lossy(&o.stderr)
     );
+}
+
+/// A sphere stands in λ for the volume-matched icosphere of 1280 faces
+/// (`coupling::sphere_polytope`): Σ λ V is the sphere's volume to 1e-12, and each cell's λ is
+/// within 5e-3 of that of a 20 480-face stand-in (five subdivisions), on a mesh of 8 cells per
+/// diameter.
+#[test]
+fn a_sphere_is_projected_through_its_volume_matched_polytope() {
+    let d = tmp("sphere");
+    // the cube scene's material, with one sphere of 5 mm radius in place of the cube
+    let text = std::fs::read_to_string(scene(&d, "")).unwrap().replace(
+        "[shapes.cube]\nkind = \"mesh\"\nfile = \"cube.stl\"",
+        "[shapes.cube]\nkind = \"sphere\"\ndiameter = 0.01",
+    );
+    std::fs::write(d.join("body.csv"), "id,x,y,z\n3,0.0203,0.0191,0.0207\n").unwrap();
+    std::fs::write(d.join("sphere.toml"), text).unwrap();
+    let h = create(&d.join("sphere.toml"));
+    assert!(!h.is_null(), "{}", last_error());
+    let m = hex(32); // h = 1.25 mm: 8 cells per diameter
+    assert_eq!(set_mesh(h, &m), TALUS_CFD_OK, "{}", last_error());
+    assert_eq!(unsafe { talus_cfd_begin_step(h) }, TALUS_CFD_OK, "{}", last_error());
+    let n_cells = 32 * 32 * 32;
+    let mut lambda = vec![0.0; n_cells];
+    assert_eq!(
+        unsafe { talus_cfd_fill_lambda(h, n_cells as i32, lambda.as_mut_ptr()) },
+        TALUS_CFD_OK
+    );
+    let (mut v, mut mass) = (0.0, 0.0);
+    assert_eq!(unsafe { talus_cfd_body_volumes(h, 1, &mut v, &mut mass) }, TALUS_CFD_OK);
+    let v_sphere = 4.0 / 3.0 * std::f64::consts::PI * 0.005f64.powi(3);
+    assert!((v / v_sphere - 1.0).abs() < 1e-15 && (mass / (2000.0 * v) - 1.0).abs() < 1e-12);
+    let total: f64 = lambda.iter().sum::<f64>() * m.volume;
+    assert!(
+        (total / v_sphere - 1.0).abs() < 1e-12,
+        "Σ λ V = {total:e} of {v_sphere:e}"
+    );
+    // against a finer stand-in, through the core directly
+    let fine = {
+        let unit = talus_core::mesh::primitives::icosphere(5, 1.0);
+        let vu = talus_core::mesh::mass::mass_properties(&unit).volume;
+        let f = 0.005 * (4.0 / 3.0 * std::f64::consts::PI / vu).cbrt();
+        let scaled = talus_core::mesh::TriMesh {
+            vertices: unit.vertices.iter().map(|x| *x * f).collect(),
+            triangles: unit.triangles,
+        };
+        talus_core::geometry::convex::ConvexPolyhedron::from_mesh(&scaled).unwrap()
+    };
+    let pts: Vec<talus_core::Vec3> = m
+        .points
+        .chunks(3)
+        .map(|c| talus_core::Vec3::new(c[0], c[1], c[2]))
+        .collect();
+    let faces: Vec<Vec<u32>> = m
+        .offsets
+        .windows(2)
+        .map(|w| {
+            m.face_points[w[0] as usize..w[1] as usize]
+                .iter()
+                .map(|&x| x as u32)
+                .collect()
+        })
+        .collect();
+    let poly = talus_core::fv::PolyMesh::new(
+        pts,
+        faces,
+        m.owner.iter().map(|&x| x as u32).collect(),
+        m.neighbour.iter().map(|&x| x as u32).collect(),
+    )
+    .unwrap();
+    let x = talus_core::Vec3::new(0.0203, 0.0191, 0.0207);
+    let mut scratch = Default::default();
+    let reference = poly
+        .solid_fractions(&fine, (talus_core::Quat::IDENTITY, x), 0..n_cells as u32, &mut scratch)
+        .unwrap();
+    let mut want = vec![0.0; n_cells];
+    for f in reference {
+        want[f.cell as usize] = f.lambda;
+    }
+    let worst = lambda.iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    println!("sphere: largest λ difference against the 20 480-face stand-in {worst:.2e}");
+    assert!(worst < 5e-3, "λ of the 1280-face stand-in off by {worst:e}");
+    unsafe { talus_cfd_destroy(h) };
 }

@@ -1,7 +1,8 @@
 //! Mesh particles against wall meshes (docs/volumetric-model.md, "Wall meshes"): one volumetric
-//! contact per flat patch, its pieces behind each triangle summed. A flat mesh of many
-//! triangles is the plane it lies in (to round-off; bit for bit while the body stays over one
-//! triangle), also when the mesh moves; a body across coplanar edges makes one contact; an
+//! contact per flat patch, its pieces behind each triangle summed, or the plane's contact where
+//! only faces of one plane are in reach. A flat mesh of many triangles is the plane it lies in
+//! (bit for bit; to round-off across a seam where the triangles are met one by one), also when
+//! the mesh moves; a body across coplanar edges makes one contact; an
 //! icosahedron in a box's inside corner makes one contact per face it touches, settles, and
 //! gains no energy; a state restored mid-run continues with the same bits.
 
@@ -130,8 +131,26 @@ fn max_rel_diff(
 fn a_flat_mesh_of_many_triangles_is_the_plane_and_makes_one_contact() {
     let shape = shape();
     // cells of 2.5 mm under a body 10 mm across: it always spans several triangles
-    for model in [MeshModel::Volumetric, MeshModel::VolumetricHertz] {
-        let grid = flat_grid(0.1, 80, |i, k| (i * 7 + k * 3) % 5 < 2);
+    // the flat grid, and the same with its half x > 0 tilted by 1e-13 rad: one patch still, but
+    // near the seam the triangles in reach differ in normal, so the body is met triangle by
+    // triangle there (the pieces summed) and as the plane elsewhere
+    let mut seamed = flat_grid(0.1, 80, |i, k| (i * 7 + k * 3) % 5 < 2);
+    for v in &mut seamed.vertices {
+        if v.x > 0.0 {
+            v.y += 1e-13 * v.x;
+        }
+    }
+    for (model, grid) in [
+        (
+            MeshModel::Volumetric,
+            flat_grid(0.1, 80, |i, k| (i * 7 + k * 3) % 5 < 2),
+        ),
+        (
+            MeshModel::VolumetricHertz,
+            flat_grid(0.1, 80, |i, k| (i * 7 + k * 3) % 5 < 2),
+        ),
+        (MeshModel::Volumetric, seamed.clone()),
+    ] {
         let start = [thrown(-0.02, 0.013)];
         let mut plane = sim(&shape, &start, vec![Wall::plane(Vec3::ZERO, Vec3::Y, 1)], model);
         let mut mesh = sim(&shape, &start, vec![Wall::mesh(&grid, 0.99999, 1)], model);

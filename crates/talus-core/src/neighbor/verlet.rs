@@ -402,8 +402,21 @@ impl WallList {
                     }
                     Wall::Mesh { mesh, .. } if !p.fixed[i] => {
                         // a mesh body: one entry per flat patch in reach, the feature its
-                        // lowest triangle (the force stage finds the patch's triangles)
+                        // lowest triangle (the force stage finds the patch's triangles); when
+                        // only one patch's faces are in reach, one entry flagged PATCH that the
+                        // force stage meets as the patch's plane (the body moves at most skin/2
+                        // before the next rebuild, within `reach`)
                         mesh.tree.within(x, reach, &mut near);
+                        if let Some(f) = mesh.flat_patch(&near, x, reach) {
+                            let (id, wk) = (p.id[i], w as u32);
+                            let h = saved
+                                .walls
+                                .get(&(id, wk, PATCH | f))
+                                .or_else(|| saved.walls.get(&(id, wk, f)))
+                                .copied();
+                            self.push_entry(i, w, PATCH | f, mesh.surface.geo(f as usize), h);
+                            continue;
+                        }
                         let mut patches: Vec<u32> = near
                             .iter()
                             .filter(|&&t| mesh.surface.distance_squared(t as usize, x) <= reach * reach)
@@ -412,7 +425,13 @@ impl WallList {
                         patches.sort_unstable();
                         patches.dedup();
                         for f in patches {
-                            self.push(p, saved, i, w, f, TriGeo::default());
+                            let (id, wk) = (p.id[i], w as u32);
+                            let h = saved
+                                .walls
+                                .get(&(id, wk, f))
+                                .or_else(|| saved.walls.get(&(id, wk, PATCH | f)))
+                                .copied();
+                            self.push_entry(i, w, f, TriGeo::default(), h);
                         }
                     }
                     Wall::Mesh { .. } => {}
@@ -502,7 +521,9 @@ impl WallList {
         for (e, f, h, a) in entries {
             self.load.push([Vec3::ZERO; 2]);
             self.geo.push(match &walls[e[1] as usize] {
-                Wall::Mesh { mesh, .. } if !p.rigid[e[0] as usize] => mesh.surface.geo((f & !PATCH) as usize),
+                Wall::Mesh { mesh, .. } if !p.rigid[e[0] as usize] || f & PATCH != 0 => {
+                    mesh.surface.geo((f & !PATCH) as usize)
+                }
                 Wall::Mesh { .. } => TriGeo::default(),
                 Wall::Plane { .. } => TriGeo::default(),
             });

@@ -215,11 +215,40 @@ impl ForceCtx<'_> {
         // the wall as built, the body where the wall's motion puts it; every triangle whose
         // prism reaches the body's part behind its plane lies within the body's radius
         let x = p.pos[i];
+        let surf = &mesh.surface;
         let reach = a.origin_radius * (1.0 + 1e-9);
         let mut near = Vec::new();
-        mesh.tree.within(pose.to_reference(x), reach, &mut near);
-        let surf = &mesh.surface;
+        if !matches!(patches, [f] if f & PATCH != 0) {
+            mesh.tree.within(pose.to_reference(x), reach, &mut near);
+        }
         for (k, &patch) in patches.iter().enumerate() {
+            if patch & PATCH != 0 {
+                // only faces of this flat patch in reach (listed so at the rebuild: a body on a
+                // finely meshed floor): the plane's contact, one clip however fine the mesh
+                let (corner, n) = surf.geo((patch & !PATCH) as usize).plane();
+                let (point, n) = (pose.to_world(corner), pose.turn(n));
+                let normal = if n.dot(x - point) < 0.0 { -n } else { n };
+                match mesh_plane::contact(a, x, p.orient[i], point, normal, clip) {
+                    Some(g) => {
+                        active[k] = true;
+                        let c = body_wall_force(
+                            p,
+                            self.shapes,
+                            self.table,
+                            &self.opt,
+                            i,
+                            &g,
+                            (pose, material),
+                            &mut hist[k],
+                            self.dt,
+                            self.update,
+                        );
+                        sink(k, c);
+                    }
+                    None => hist[k] = History::default(),
+                }
+                continue;
+            }
             let pieces = near
                 .iter()
                 .filter(|&&t| mesh.patch[t as usize] == patch)

@@ -65,6 +65,14 @@ int32_t talus_cfd_fill_lambda(const TalusCfd *h, int32_t n_cells, double *lambda
    cell): out gets 6 values per body (force xyz, torque xyz). */
 int32_t talus_cfd_partial_loads(const TalusCfd *h, int32_t n_cells, const double *f, int32_t n_bodies, double *out);
 
+/* Fills u_body (3 n_cells values) with the bodies' λ-weighted rigid velocity in every
+   cell, Σ λ (v + ω × (x_s − x_b)); zero where no body is. */
+int32_t talus_cfd_body_velocity(const TalusCfd *h, int32_t n_cells, double *u_body);
+
+/* The direct-forcing update: in every cell a body covers, f += α λ (U_b − U) / dt with U_b
+   the body's rigid velocity at the solid centroid (u and f: 3 n_cells values each). */
+int32_t talus_cfd_update_forcing(const TalusCfd *h, int32_t n_cells, const double *u, double *f, double alpha, double dt);
+
 /* Sets the fluid's force and torque on every body (6 values per body), held over the coming
    talus_cfd_advance calls until set again. */
 int32_t talus_cfd_set_loads(TalusCfd *h, int32_t n_bodies, const double *loads);

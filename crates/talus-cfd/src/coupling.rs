@@ -372,6 +372,54 @@ impl Coupling {
         Ok(())
     }
 
+    /// The bodies' rigid velocity in every cell they cover, λ-weighted: Σ_b λ_b (v_b + ω_b ×
+    /// (x_s − x_b)) with x_s the solid centroid in the cell (three values per cell; zero where
+    /// no body is), from the last `begin_step`.
+    pub fn body_velocity(&self, out: &mut [f64]) -> Result<(), String> {
+        let n = self.cell_count();
+        if out.len() != 3 * n {
+            return Err(format!("velocity buffer of {} for {n} cells (3 each)", out.len()));
+        }
+        out.fill(0.0);
+        let states = self.body_states();
+        for o in &self.overlaps {
+            let [x, v, w] = states[o.body as usize];
+            let u = (v + w.cross(o.centroid - x)) * o.lambda;
+            let c = 3 * o.cell as usize;
+            for k in 0..3 {
+                out[c + k] += u[k];
+            }
+        }
+        Ok(())
+    }
+
+    /// The direct-forcing update of the immersed boundary: in every cell a body covers,
+    /// f += α λ (U_b − U) / Δt, with U_b the body's rigid velocity at the solid centroid
+    /// (three values per cell for `u` and `f`).
+    pub fn update_forcing(&self, u: &[f64], f: &mut [f64], alpha: f64, dt: f64) -> Result<(), String> {
+        let n = self.cell_count();
+        if u.len() != 3 * n || f.len() != 3 * n {
+            return Err(format!(
+                "fields of {} and {} values for {n} cells (3 each)",
+                u.len(),
+                f.len()
+            ));
+        }
+        if !(alpha.is_finite() && dt.is_finite() && dt > 0.0) {
+            return Err(format!("alpha = {alpha} and dt = {dt} must be finite, dt positive"));
+        }
+        let states = self.body_states();
+        for o in &self.overlaps {
+            let [x, v, w] = states[o.body as usize];
+            let ub = v + w.cross(o.centroid - x);
+            let c = 3 * o.cell as usize;
+            for k in 0..3 {
+                f[c + k] += alpha * o.lambda * (ub[k] - u[c + k]) / dt;
+            }
+        }
+        Ok(())
+    }
+
     /// Sets the fluid's force and torque on each body (six numbers per body), held until the
     /// next call.
     pub fn set_loads(&mut self, loads: &[f64]) -> Result<(), String> {

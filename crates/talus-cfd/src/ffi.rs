@@ -324,6 +324,48 @@ pub unsafe extern "C" fn talus_cfd_partial_loads(
     })
 }
 
+/// Fills `u_body` (3 `n_cells` values) with the bodies' λ-weighted rigid velocity in every
+/// cell, Σ λ (v + ω × (x_s − x_b)); zero where no body is.
+///
+/// # Safety
+/// `u_body` must hold 3 `n_cells` values.
+#[no_mangle]
+pub unsafe extern "C" fn talus_cfd_body_velocity(h: *const TalusCfd, n_cells: i32, u_body: *mut f64) -> i32 {
+    guard(|| {
+        // SAFETY: the caller's handle and buffer
+        unsafe {
+            let h = handle(h)?;
+            let out = output(u_body, 3 * count(n_cells, "n_cells")?, "u_body")?;
+            h.run.body_velocity(out).map_err(bad)
+        }
+    })
+}
+
+/// The direct-forcing update: in every cell a body covers, f += α λ (U_b − U) / dt with U_b
+/// the body's rigid velocity at the solid centroid (`u` and `f`: 3 `n_cells` values each).
+///
+/// # Safety
+/// `u` and `f` must hold 3 `n_cells` values each and not overlap.
+#[no_mangle]
+pub unsafe extern "C" fn talus_cfd_update_forcing(
+    h: *const TalusCfd,
+    n_cells: i32,
+    u: *const f64,
+    f: *mut f64,
+    alpha: f64,
+    dt: f64,
+) -> i32 {
+    guard(|| {
+        // SAFETY: the caller's handle and buffers
+        unsafe {
+            let h = handle(h)?;
+            let n = 3 * count(n_cells, "n_cells")?;
+            let (u, f) = (input(u, n, "u")?, output(f, n, "f")?);
+            h.run.update_forcing(u, f, alpha, dt).map_err(bad)
+        }
+    })
+}
+
 /// Sets the fluid's force and torque on every body (6 values per body), held over the coming
 /// `talus_cfd_advance` calls until set again.
 ///

@@ -493,3 +493,88 @@ fn a_sphere_is_projected_through_its_volume_matched_polytope() {
     assert!(worst < 5e-3, "λ of the 1280-face stand-in off by {worst:e}");
     unsafe { talus_cfd_destroy(h) };
 }
+
+/// The rigid velocity of a moving, spinning cube in the cells it covers, and the direct-forcing
+/// update: in a cell inside the cube U_b = v + ω × (x_c − x); over all cells Σ f V_c =
+/// V v / dt from a fluid at rest (the spin's share sums to zero about the centre of mass).
+#[test]
+fn the_body_velocity_field_and_the_forcing_update() {
+    let d = tmp("forcing");
+    let path = scene(&d, "");
+    std::fs::write(
+        d.join("body.csv"),
+        "id,x,y,z,vx,vy,vz,wx,wy,wz,qw,qx,qy,qz\n7,0.0213,0.0187,0.0201,0.1,-0.05,0.02,1.0,-2.0,5.0,0.9628445935334788,0.10029631182640406,0.2005926236528081,0.15044446773960607\n",
+    )
+    .unwrap();
+    let h = create(&path);
+    assert!(!h.is_null(), "{}", last_error());
+    let m = hex(16);
+    let n_cells = 16 * 16 * 16;
+    assert_eq!(set_mesh(h, &m), TALUS_CFD_OK);
+    assert_eq!(unsafe { talus_cfd_begin_step(h) }, TALUS_CFD_OK);
+    let (_, x, v) = states(h);
+    let (mut ids, mut xx, mut vv, mut w) = (vec![0i64], vec![0.0; 3], vec![0.0; 3], vec![0.0; 3]);
+    assert_eq!(
+        unsafe { talus_cfd_body_states(h, 1, ids.as_mut_ptr(), xx.as_mut_ptr(), vv.as_mut_ptr(), w.as_mut_ptr()) },
+        TALUS_CFD_OK
+    );
+    let mut ub = vec![0.0; 3 * n_cells];
+    assert_eq!(
+        unsafe { talus_cfd_body_velocity(h, n_cells as i32, ub.as_mut_ptr()) },
+        TALUS_CFD_OK
+    );
+    let mut lambda = vec![0.0; n_cells];
+    assert_eq!(
+        unsafe { talus_cfd_fill_lambda(h, n_cells as i32, lambda.as_mut_ptr()) },
+        TALUS_CFD_OK
+    );
+    // a cell wholly inside: its centre's rigid velocity
+    let h_cell = 0.04 / 16.0;
+    let c = (0..n_cells).find(|&c| lambda[c] == 1.0).expect("a covered cell");
+    let (i, j, k) = (c % 16, (c / 16) % 16, c / 256);
+    let centre = [
+        (i as f64 + 0.5) * h_cell,
+        (j as f64 + 0.5) * h_cell,
+        (k as f64 + 0.5) * h_cell,
+    ];
+    let r = [centre[0] - x[0], centre[1] - x[1], centre[2] - x[2]];
+    let want = [
+        v[0] + w[1] * r[2] - w[2] * r[1],
+        v[1] + w[2] * r[0] - w[0] * r[2],
+        v[2] + w[0] * r[1] - w[1] * r[0],
+    ];
+    for a in 0..3 {
+        assert!(
+            (ub[3 * c + a] - want[a]).abs() < 1e-14,
+            "cell {c}: {:?} against {want:?}",
+            &ub[3 * c..3 * c + 3]
+        );
+    }
+    // the forcing from a fluid at rest over one step
+    let (u, mut f) = (vec![0.0; 3 * n_cells], vec![0.0; 3 * n_cells]);
+    let dt = 1e-3;
+    assert_eq!(
+        unsafe { talus_cfd_update_forcing(h, n_cells as i32, u.as_ptr(), f.as_mut_ptr(), 1.0, dt) },
+        TALUS_CFD_OK
+    );
+    let (mut vb, mut mb) = (0.0, 0.0);
+    assert_eq!(unsafe { talus_cfd_body_volumes(h, 1, &mut vb, &mut mb) }, TALUS_CFD_OK);
+    for a in 0..3 {
+        let total: f64 = (0..n_cells).map(|c| f[3 * c + a] * m.volume).sum();
+        assert!(
+            (total - vb * v[a] / dt).abs() < 1e-12 * vb * 0.1 / dt,
+            "axis {a}: {total:e} against {:e}",
+            vb * v[a] / dt
+        );
+    }
+    // bad sizes and steps
+    assert_eq!(
+        unsafe { talus_cfd_update_forcing(h, 5, u.as_ptr(), f.as_mut_ptr(), 1.0, dt) },
+        TALUS_CFD_BAD_ARGUMENT
+    );
+    assert_eq!(
+        unsafe { talus_cfd_update_forcing(h, n_cells as i32, u.as_ptr(), f.as_mut_ptr(), 1.0, 0.0) },
+        TALUS_CFD_BAD_ARGUMENT
+    );
+    unsafe { talus_cfd_destroy(h) };
+}

@@ -1,7 +1,7 @@
 //! The coupled run behind the C interface, in safe Rust: a Talus scene whose mesh bodies are
 //! projected on the flow solver's mesh through their solid fraction λ (exact for convex bodies,
 //! `talus_core::fv`), the solver's loads frozen on the bodies over the DEM sub-steps of one
-//! flow step (docs/interface.md, "C interface for flow solvers"). Spheres stand in λ for a
+//! flow step (docs/cfd-coupling.md; the C functions: docs/interface.md). Spheres stand in λ for a
 //! volume-matched icosphere.
 
 use std::path::Path;

@@ -1,6 +1,6 @@
 //! Finite-volume meshes for the CFD coupling, and the solid fraction λ of a body in their cells.
 //!
-//! A mesh is OpenFOAM's polyhedral description (docs/interface.md, "C interface for flow solvers"): points, faces (point
+//! A mesh is OpenFOAM's polyhedral description (docs/cfd-coupling.md): points, faces (point
 //! loops, counter-clockwise seen from the owner's outside, i.e. the normal points out of the
 //! owner), each face's owner cell, and the neighbour cell of each internal face (the first
 //! `neighbour.len()` faces). Cells are arbitrary polyhedra, faces need not be planar.

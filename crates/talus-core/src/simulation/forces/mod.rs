@@ -1,15 +1,16 @@
 //! Stage 3 of the step: contact forces by blocks of particles, then each block's body forces
 //! (gravity, external loads).
 
+mod mesh_pair;
 mod sphere_body;
 mod walls;
 
 use super::{Simulation, StepStats, RUNAWAY_OVERLAP};
-use crate::contact::volumetric::{self, BodyState};
+use crate::contact::volumetric::BodyState;
 use crate::contact::{hertz_mindlin, ContactOptions, History, PairForce};
 use crate::geometry::convex::{ClipScratch, ConvexPolyhedron};
+use crate::geometry::sphere_sphere;
 use crate::geometry::sphere_trimesh::TriGeo;
-use crate::geometry::{mesh_mesh, sphere_sphere};
 use crate::material::PairTable;
 use crate::par;
 use crate::particles::Particles;
@@ -696,7 +697,7 @@ impl ForceCtx<'_> {
         }
         if p.rigid[i] {
             // both are mesh bodies
-            let r = mesh_pair(
+            let r = mesh_pair::contact(
                 p,
                 self.shapes,
                 self.table,
@@ -762,39 +763,4 @@ fn body(p: &Particles, i: usize) -> BodyState {
         w: p.omega[i],
         m: p.mass[i],
     }
-}
-
-/// Volumetric contact of two mesh bodies, j at `xj` (its nearest image); `None` when they do
-/// not overlap.
-#[allow(clippy::too_many_arguments)]
-#[inline]
-fn mesh_pair(
-    p: &Particles,
-    shapes: &[Shape],
-    table: &PairTable,
-    opt: &ContactOptions,
-    i: usize,
-    (j, xj): (usize, Vec3),
-    hist: &mut crate::contact::History,
-    witness: &mut u32,
-    clip: &mut ClipScratch,
-    dt: Real,
-    update: bool,
-) -> Option<(PairForce, Real)> {
-    let (a, b) = (convex_of(shapes, p, i)?, convex_of(shapes, p, j)?);
-    let g = mesh_mesh::contact(a, p.pos[i], p.orient[i], b, xj, p.orient[j], witness, clip)?;
-    let par = table.get(p.material[i] as usize, p.material[j] as usize);
-    let c_l = 0.5 * (curvature_of(shapes, p, i) + curvature_of(shapes, p, j));
-    Some(volumetric::force(
-        par,
-        opt,
-        &g,
-        &body(p, i),
-        &BodyState { x: xj, ..body(p, j) },
-        c_l,
-        false,
-        hist,
-        dt,
-        update,
-    ))
 }

@@ -1,7 +1,8 @@
 //! Fuzz loops (fixed seeds) over what the equipment and production features read and run:
 //!
 //! * scenes with a wall mesh, moving walls, a stream with a size distribution and a shape
-//!   mixture, spheres mixed with mesh particles, and checkpoints: parsed, built and, when they
+//!   mixture, spheres mixed with mesh particles, and checkpoints, also in a box periodic in x
+//!   and z: parsed, built and, when they
 //!   build, stepped 200 times; nothing may panic or leave a non-finite position unflagged;
 //! * checkpoints of such a run with their bytes mutated (decoded as they are, and with the
 //!   checksum made to match so that the decoder and `Simulation::restore` see the damage):
@@ -133,16 +134,30 @@ fn equipment_fuzz(n: usize) {
     build_and_step(EQUIPMENT, &dir).unwrap();
     let ls = scene::parse(EQUIPMENT, &dir.join("scene.toml"), &[]).unwrap();
     assert!(build::build(&ls).is_ok());
+    // the same periodic in x and z (the lid faces y only)
+    let periodic = EQUIPMENT.replace(
+        "max = [0.15, 0.2, 0.15]\n",
+        "max = [0.15, 0.2, 0.15]\nperiodic = [true, false, true]\n",
+    );
+    assert_ne!(periodic, EQUIPMENT);
+    build_and_step(&periodic, &dir).unwrap();
     let before = STEPPED.load(Ordering::Relaxed);
-    let failures = cases(
+    let mut failures = cases(
         "equipment scene",
         n,
         31,
         |rng| mutate_scene(rng, EQUIPMENT),
         |t| build_and_step(t, &dir),
     );
+    failures.extend(cases(
+        "periodic equipment scene",
+        n / 2,
+        37,
+        |rng| mutate_scene(rng, &periodic),
+        |t| build_and_step(t, &dir),
+    ));
     println!(
-        "equipment scene: {} cases built and ran",
+        "equipment scenes: {} cases built and ran",
         STEPPED.load(Ordering::Relaxed) - before
     );
     fail_on_any(failures);

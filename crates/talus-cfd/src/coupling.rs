@@ -430,7 +430,7 @@ impl Coupling {
                 self.ids.len()
             ));
         }
-        for (b, &id) in self.ids.clone().iter().enumerate() {
+        for (b, &id) in self.ids.iter().enumerate() {
             let l = &loads[6 * b..6 * b + 6];
             self.sim
                 .set_external_load(id, Vec3::new(l[0], l[1], l[2]), Vec3::new(l[3], l[4], l[5]))

@@ -66,6 +66,15 @@ fn count(n: i32, what: &str) -> Result<usize, (i32, String)> {
     usize::try_from(n).map_err(|_| bad(format!("{what} = {n} is negative")))
 }
 
+/// `n_bodies` checked against the run's number of bodies.
+fn bodies(h: &TalusCfd, n_bodies: i32) -> Result<usize, (i32, String)> {
+    let n = count(n_bodies, "n_bodies")?;
+    if n != h.run.body_count() {
+        return Err(bad(format!("n_bodies = {n}, the run has {}", h.run.body_count())));
+    }
+    Ok(n)
+}
+
 /// The caller's `n` values at `p` (null allowed only for n = 0).
 ///
 /// # Safety
@@ -425,10 +434,7 @@ pub unsafe extern "C" fn talus_cfd_body_states(
         // SAFETY: the caller's handle and buffers
         unsafe {
             let h = handle(h)?;
-            let n = count(n_bodies, "n_bodies")?;
-            if n != h.run.body_count() {
-                return Err(bad(format!("n_bodies = {n}, the run has {}", h.run.body_count())));
-            }
+            let n = bodies(h, n_bodies)?;
             let (id, x, v, w) = (
                 output(ids, n, "ids")?,
                 output(pos, 3 * n, "pos")?,
@@ -462,10 +468,7 @@ pub unsafe extern "C" fn talus_cfd_body_volumes(
         // SAFETY: the caller's handle and buffers
         unsafe {
             let h = handle(h)?;
-            let n = count(n_bodies, "n_bodies")?;
-            if n != h.run.body_count() {
-                return Err(bad(format!("n_bodies = {n}, the run has {}", h.run.body_count())));
-            }
+            let n = bodies(h, n_bodies)?;
             let (v, m) = (output(volume, n, "volume")?, output(mass, n, "mass")?);
             for (b, (vb, mb)) in h.run.body_volumes_and_masses().into_iter().enumerate() {
                 v[b] = vb;

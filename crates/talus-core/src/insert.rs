@@ -231,13 +231,14 @@ impl Stream {
         let t = interval(spec.every, speed, r_max, g)?;
         let k = ((t / dt).round() as u64).max(1);
         let period = k as Real * dt;
+        // the key that gives the amount
+        let key = if matches!(spec.amount, Amount::Rate(_)) {
+            "rate"
+        } else {
+            "mass_flow"
+        };
         let per_batch = match spec.amount {
             Amount::Rate(r) | Amount::MassFlow(r) if !(r > 0.0 && r.is_finite()) => {
-                let key = if matches!(spec.amount, Amount::Rate(_)) {
-                    "rate"
-                } else {
-                    "mass_flow"
-                };
                 return bad(
                     key,
                     format!("{key} = {r} must be positive"),
@@ -276,11 +277,6 @@ impl Stream {
             8.0 * geom.half.x * geom.half.y * geom.half.z * if geom.disc { std::f64::consts::PI / 4.0 } else { 1.0 };
         let frac = count * vol / inlet_vol;
         if frac > MAX_INLET_FRACTION {
-            let key = if matches!(spec.amount, Amount::Rate(_)) {
-                "rate"
-            } else {
-                "mass_flow"
-            };
             return bad(
                 key,
                 format!(

@@ -25,7 +25,7 @@
 //! silent misread.
 
 use crate::error::InputError;
-use crate::scene::{GroupSec, LoadedScene, ShapeSec, WallSec};
+use crate::scene::LoadedScene;
 use std::path::{Path, PathBuf};
 use talus_core::contact::History;
 use talus_core::insert::StreamState;
@@ -110,25 +110,10 @@ pub fn crc64(bytes: &[u8]) -> u64 {
 /// the output directory, `end_time` and `checkpoint_every`.
 pub fn scene_key(ls: &LoadedScene) -> String {
     let mut s = ls.scene.clone();
-    let content = |p: &Path| match std::fs::read(ls.resolve(p)) {
+    s.map_input_files(|p| match std::fs::read(ls.resolve(p)) {
         Ok(b) => PathBuf::from(format!("content {} bytes, crc64 {:016x}", b.len(), crc64(&b))),
         Err(_) => ls.resolve(p),
-    };
-    for g in s.particles.values_mut() {
-        if let GroupSec::File { file, .. } = g {
-            *file = content(file);
-        }
-    }
-    for sh in s.shapes.values_mut() {
-        if let ShapeSec::Mesh { file, .. } = sh {
-            *file = content(file);
-        }
-    }
-    for w in s.walls.values_mut() {
-        if let WallSec::Mesh { file, .. } = w {
-            *file = content(file);
-        }
-    }
+    });
     s.output.dir = PathBuf::new();
     s.output.checkpoint_every = None;
     s.simulation.end_time = 0.0;

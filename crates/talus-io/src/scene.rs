@@ -87,6 +87,38 @@ fn default_sort_every() -> u64 {
     1000
 }
 
+impl Scene {
+    /// Every input file the scene names, as written (particle CSVs, mesh shapes, wall meshes).
+    pub fn input_files(&self) -> Vec<PathBuf> {
+        let mut v = Vec::new();
+        self.clone().map_input_files(|p| {
+            v.push(p.to_path_buf());
+            p.to_path_buf()
+        });
+        v
+    }
+
+    /// Replaces every input file the scene names (particle CSVs, mesh shapes, wall meshes) by
+    /// `f` of it.
+    pub fn map_input_files(&mut self, mut f: impl FnMut(&Path) -> PathBuf) {
+        for g in self.particles.values_mut() {
+            if let GroupSec::File { file, .. } = g {
+                *file = f(file);
+            }
+        }
+        for sh in self.shapes.values_mut() {
+            if let ShapeSec::Mesh { file, .. } = sh {
+                *file = f(file);
+            }
+        }
+        for w in self.walls.values_mut() {
+            if let WallSec::Mesh { file, .. } = w {
+                *file = f(file);
+            }
+        }
+    }
+}
+
 impl Default for NeighborSec {
     fn default() -> Self {
         NeighborSec {

@@ -12,7 +12,7 @@ use talus_io::build::{build, Built};
 use talus_io::checkpoint::OutputPosition;
 use talus_io::output::{self, Output, RunInfo, RunStatus};
 use talus_io::rundir;
-use talus_io::scene::{self, GroupSec, LoadedScene, ShapeSec, WallSec};
+use talus_io::scene::{self, LoadedScene};
 
 fn load_and_build(scene_path: &Path, sets: &[String]) -> Result<(LoadedScene, Built), u8> {
     let ls = scene::load(scene_path, sets).map_err(|e| {
@@ -67,22 +67,7 @@ pub fn check(scene_path: &Path, sets: &[String]) -> u8 {
 /// copy in the output directory runs as it is.
 fn scene_as_run(ls: &LoadedScene, b: &Built, out: &Path, every: f64) -> String {
     let mut s = ls.scene.clone();
-    let abs = |p: &Path| std::fs::canonicalize(ls.resolve(p)).unwrap_or_else(|_| ls.resolve(p));
-    for g in s.particles.values_mut() {
-        if let GroupSec::File { file, .. } = g {
-            *file = abs(file);
-        }
-    }
-    for sh in s.shapes.values_mut() {
-        if let ShapeSec::Mesh { file, .. } = sh {
-            *file = abs(file);
-        }
-    }
-    for w in s.walls.values_mut() {
-        if let WallSec::Mesh { file, .. } = w {
-            *file = abs(file);
-        }
-    }
+    s.map_input_files(|p| std::fs::canonicalize(ls.resolve(p)).unwrap_or_else(|_| ls.resolve(p)));
     s.neighbor.skin = Some(b.skin);
     s.output.every = Some(every);
     s.output.dir = out.to_path_buf();
@@ -97,21 +82,7 @@ fn scene_as_run(ls: &LoadedScene, b: &Built, out: &Path, every: f64) -> String {
 /// scene's directory). The output directory may hold none of them under a name it writes.
 fn inputs(ls: &LoadedScene) -> Vec<PathBuf> {
     let mut v = vec![ls.path.clone()];
-    for g in ls.scene.particles.values() {
-        if let GroupSec::File { file, .. } = g {
-            v.push(ls.resolve(file));
-        }
-    }
-    for sh in ls.scene.shapes.values() {
-        if let ShapeSec::Mesh { file, .. } = sh {
-            v.push(ls.resolve(file));
-        }
-    }
-    for w in ls.scene.walls.values() {
-        if let WallSec::Mesh { file, .. } = w {
-            v.push(ls.resolve(file));
-        }
-    }
+    v.extend(ls.scene.input_files().iter().map(|f| ls.resolve(f)));
     v
 }
 

@@ -49,18 +49,19 @@ fn tray(extra: &str) -> String {
     format!("[walls.tray]\nkind = \"mesh\"\nfile = \"tray.stl\"\nmaterial = \"glass\"\n{extra}")
 }
 
-#[test]
-fn spheres_poured_into_an_stl_tray_stay_in_it_and_settle() {
-    let d = setup("tray");
-    std::fs::write(d.join("scene.toml"), format!("{HEAD}{BALLS}{}", tray(""))).unwrap();
-    let out = d.join("out");
-    let o = run(&[
+/// Runs `d/scene.toml` into `d/out` (with `extra` arguments) and checks that its `count`
+/// particles end inside the tray by `margin` and nearly at rest (below 0.05 m/s).
+fn run_in_tray(d: &std::path::Path, extra: &[&str], margin: f64, count: usize) {
+    let (scene, out) = (d.join("scene.toml"), d.join("out"));
+    let mut args = vec![
         "run",
-        d.join("scene.toml").to_str().unwrap(),
+        scene.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
         "--quiet",
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    let o = run(&args);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(summary(&out)["status"], "completed");
     let fin = std::fs::read_to_string(out.join("final.csv")).unwrap();
@@ -68,14 +69,22 @@ fn spheres_poured_into_an_stl_tray_stay_in_it_and_settle() {
     for l in fin.lines().skip(1) {
         let f: Vec<f64> = l.split(',').skip(3).take(6).map(|x| x.parse().unwrap()).collect();
         let (x, v) = ([f[0], f[1], f[2]], [f[3], f[4], f[5]]);
-        // inside the tray by at least most of a radius (settled contacts overlap a little)
         for (k, hi) in [0.02, 0.03, 0.02].into_iter().enumerate() {
-            assert!(x[k] > 0.0014 && x[k] < hi - 0.0014, "{l}");
+            assert!(x[k] > margin && x[k] < hi - margin, "{l}");
         }
         assert!(v.iter().map(|c| c * c).sum::<f64>().sqrt() < 0.05, "settling: {l}");
         n += 1;
     }
-    assert_eq!(n, 60);
+    assert_eq!(n, count);
+}
+
+#[test]
+fn spheres_poured_into_an_stl_tray_stay_in_it_and_settle() {
+    let d = setup("tray");
+    std::fs::write(d.join("scene.toml"), format!("{HEAD}{BALLS}{}", tray(""))).unwrap();
+    let out = d.join("out");
+    // inside the tray by at least most of a radius (settled contacts overlap a little)
+    run_in_tray(&d, &[], 0.0014, 60);
     let walls = std::fs::read(out.join("vtk/walls.vtp")).unwrap();
     let head = String::from_utf8_lossy(&walls[..400.min(walls.len())]).into_owned();
     assert!(
@@ -100,30 +109,8 @@ fn icosahedra_poured_into_an_stl_tray_stay_in_it_and_settle() {
     let d = setup("tray_icos");
     std::fs::write(d.join("scene.toml"), format!("{HEAD}{ICOS}{}", tray(""))).unwrap();
     let out = d.join("out");
-    let o = run(&[
-        "run",
-        d.join("scene.toml").to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--set",
-        "simulation.end_time=0.5",
-        "--quiet",
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    assert_eq!(summary(&out)["status"], "completed");
-    let fin = std::fs::read_to_string(out.join("final.csv")).unwrap();
-    let mut n = 0;
-    for l in fin.lines().skip(1) {
-        let f: Vec<f64> = l.split(',').skip(3).take(6).map(|x| x.parse().unwrap()).collect();
-        let (x, v) = ([f[0], f[1], f[2]], [f[3], f[4], f[5]]);
-        // inside the tray by most of the inradius (2.4 mm at this scale)
-        for (k, hi) in [0.02, 0.03, 0.02].into_iter().enumerate() {
-            assert!(x[k] > 0.002 && x[k] < hi - 0.002, "{l}");
-        }
-        assert!(v.iter().map(|c| c * c).sum::<f64>().sqrt() < 0.05, "settling: {l}");
-        n += 1;
-    }
-    assert_eq!(n, 8);
+    // inside the tray by most of the inradius (2.4 mm at this scale)
+    run_in_tray(&d, &["--set", "simulation.end_time=0.5"], 0.002, 8);
     let loads = std::fs::read_to_string(out.join("walls.csv")).unwrap();
     let last: Vec<f64> = loads
         .lines()

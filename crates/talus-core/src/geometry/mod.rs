@@ -13,6 +13,14 @@ pub mod sphere_trimesh;
 use crate::simd::SimdReal;
 use crate::{Real, Vec3};
 
+/// The point of the segment `a`–`b` nearest to `x`, with its parameter s in [0, 1] (a + s (b − a)).
+#[inline]
+pub fn nearest_on_segment(a: Vec3, b: Vec3, x: Vec3) -> (Real, Vec3) {
+    let e = b - a;
+    let s = ((x - a).dot(e) / e.dot(e)).clamp(0.0, 1.0);
+    (s, a + e * s)
+}
+
 /// Measured geometry of one overlap region of two bodies (or a body and a wall), in world
 /// coordinates: what the volumetric law (docs/volumetric-model.md) needs.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -33,10 +33,7 @@ pub fn nearest(a: &ConvexPolyhedron, y: Vec3) -> (Vec3, bool) {
             return (foot, true);
         }
         for k in 0..f.vertices.len() {
-            let (u, v) = (corner(k), corner(k + 1));
-            let e = v - u;
-            let t = ((y - u).dot(e) / e.length_squared()).clamp(0.0, 1.0);
-            let q = u + e * t;
+            let (_, q) = super::nearest_on_segment(corner(k), corner(k + 1), y);
             let d2 = q.distance_squared(y);
             if d2 < best_d2 {
                 (best, best_d2) = (q, d2);

@@ -247,11 +247,7 @@ impl SurfaceMesh {
         (0..3).all(|k| {
             let (a, b) = (c[k], c[(k + 1) % 3]);
             let corner = !self.corner_active[t][k] || a.distance_squared(x) > r2;
-            let edge = !self.edge_active[t][k] || {
-                let e = b - a;
-                let s = ((x - a).dot(e) / e.length_squared()).clamp(0.0, 1.0);
-                (a + e * s).distance_squared(x) > r2
-            };
+            let edge = !self.edge_active[t][k] || super::nearest_on_segment(a, b, x).1.distance_squared(x) > r2;
             corner && edge
         })
     }
@@ -309,10 +305,7 @@ impl SurfaceMesh {
             let corners = [a, b, c];
             let mut best = (Real::INFINITY, Feature::Face, x);
             for k in 0..3 {
-                let (p0, p1) = (corners[k], corners[(k + 1) % 3]);
-                let e = p1 - p0;
-                let s = ((x - p0).dot(e) / e.dot(e)).clamp(0.0, 1.0);
-                let p = p0 + e * s;
+                let (s, p) = super::nearest_on_segment(corners[k], corners[(k + 1) % 3], x);
                 let d = p.distance_squared(x);
                 if d < best.0 {
                     let f = if s <= 1e-10 {

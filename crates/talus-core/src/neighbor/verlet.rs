@@ -182,6 +182,7 @@ impl PairList {
     /// particles within a pair's reach of a periodic face are imaged across it, the grid is
     /// built on the particles and their images, and a pair through an image is listed once
     /// (found from the side of its lower index); the force stage takes the nearest image.
+    /// `grid` is scratch space: it is left holding the particles and their images.
     pub fn build_periodic(
         &mut self,
         p: &Particles,
@@ -244,8 +245,6 @@ impl PairList {
         found.sort_unstable();
         found.dedup();
         self.pairs = found;
-        // the grid the caller keeps is that of the real particles
-        grid.build(&p.pos, reach);
         self.finish(p, saved);
     }
 

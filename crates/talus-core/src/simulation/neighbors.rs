@@ -114,7 +114,6 @@ impl Simulation {
         let p = &self.particles;
         let rmax = p.radius.iter().copied().fold(0.0, Real::max);
         let mut grid = CellGrid::default();
-        grid.build(&p.pos, 2.0 * rmax);
         let mut out = Vec::new();
         let mut clip = ClipScratch::default();
         let mut pair = |i: usize, j: usize, out: &mut Vec<(u64, u64, Real)>| {
@@ -148,6 +147,7 @@ impl Simulation {
                 pair(i as usize, j as usize, &mut out);
             }
         } else {
+            grid.build(&p.pos, 2.0 * rmax);
             for i in 0..p.len() {
                 if out.len() >= limit {
                     break;

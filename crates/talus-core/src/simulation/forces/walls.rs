@@ -222,41 +222,24 @@ impl ForceCtx<'_> {
             mesh.tree.within(pose.to_reference(x), reach, &mut near);
         }
         for (k, &patch) in patches.iter().enumerate() {
-            if patch & PATCH != 0 {
+            let g = if patch & PATCH != 0 {
                 // only faces of this flat patch in reach (listed so at the rebuild: a body on a
                 // finely meshed floor): the plane's contact, one clip however fine the mesh
                 let (corner, n) = surf.geo((patch & !PATCH) as usize).plane();
                 let (point, n) = (pose.to_world(corner), pose.turn(n));
                 let normal = if n.dot(x - point) < 0.0 { -n } else { n };
-                match mesh_plane::contact(a, x, p.orient[i], point, normal, clip) {
-                    Some(g) => {
-                        active[k] = true;
-                        let c = body_wall_force(
-                            p,
-                            self.shapes,
-                            self.table,
-                            &self.opt,
-                            i,
-                            &g,
-                            (pose, material),
-                            &mut hist[k],
-                            self.dt,
-                            self.update,
-                        );
-                        sink(k, c);
-                    }
-                    None => hist[k] = History::default(),
-                }
-                continue;
-            }
-            let pieces = near
-                .iter()
-                .filter(|&&t| mesh.patch[t as usize] == patch)
-                .filter_map(|&t| {
-                    let corners = surf.tris[t as usize].map(|c| pose.to_world(surf.nodes[c as usize]));
-                    mesh_triangle::contact(a, x, p.orient[i], corners, pose.turn(surf.normal[t as usize]), clip)
-                });
-            match mesh_triangle::combine(pieces) {
+                mesh_plane::contact(a, x, p.orient[i], point, normal, clip)
+            } else {
+                let pieces = near
+                    .iter()
+                    .filter(|&&t| mesh.patch[t as usize] == patch)
+                    .filter_map(|&t| {
+                        let corners = surf.tris[t as usize].map(|c| pose.to_world(surf.nodes[c as usize]));
+                        mesh_triangle::contact(a, x, p.orient[i], corners, pose.turn(surf.normal[t as usize]), clip)
+                    });
+                mesh_triangle::combine(pieces)
+            };
+            match g {
                 Some(g) => {
                     active[k] = true;
                     let c = body_wall_force(

@@ -142,23 +142,46 @@ fn truncated_normal(rng: &mut Rng) -> Real {
     }
 }
 
+/// What a distribution's values are, for its messages: diameters in m, or scale factors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quantity {
+    /// Sphere diameters [m].
+    Diameter,
+    /// Factors multiplying a shape's size.
+    Scale,
+}
+
 impl SizeDist {
     /// Checks the parameters (all diameters positive and finite).
     pub fn check(&self) -> Result<(), DistError> {
+        self.check_as(Quantity::Diameter)
+    }
+
+    /// [`check`](Self::check) for values that are `q`: the messages name them so.
+    pub fn check_as(&self, q: Quantity) -> Result<(), DistError> {
         let pos = |x: Real| x > 0.0 && x.is_finite();
+        let (noun, unit, range) = match q {
+            Quantity::Diameter => ("diameter", " in m", "[0.004, 0.006]"),
+            Quantity::Scale => ("scale factor", "", "[0.8, 1.25]"),
+        };
         match self {
-            SizeDist::Fixed(d) if !pos(*d) => {
-                err("", format!("diameter {d} must be positive"), "give the diameter in m")
-            }
+            SizeDist::Fixed(d) if !pos(*d) => err(
+                "",
+                format!("{noun} {d} must be positive"),
+                &format!("give the {noun}{unit}"),
+            ),
             SizeDist::Uniform { lo, hi } if !(pos(*lo) && pos(*hi) && lo < hi) => err(
                 "uniform",
                 format!("uniform = [{lo}, {hi}]: need 0 < a < b"),
-                "give the smallest and largest diameter in m, e.g. uniform = [0.004, 0.006]",
+                &format!("give the smallest and largest {noun}{unit}, e.g. uniform = {range}"),
             ),
             SizeDist::Normal { mean, std } if !(pos(*mean) && std.is_finite() && *std >= 0.0) => err(
                 "normal",
                 format!("normal = {{ mean = {mean}, std = {std} }}: the mean must be positive and std >= 0"),
-                "e.g. normal = { mean = 0.005, std = 0.0005 }",
+                match q {
+                    Quantity::Diameter => "e.g. normal = { mean = 0.005, std = 0.0005 }",
+                    Quantity::Scale => "e.g. normal = { mean = 1.0, std = 0.1 }",
+                },
             ),
             SizeDist::Normal { mean, std } if mean - TRUNCATE_SIGMAS * std <= 0.0 => err(
                 "normal.std",
@@ -174,14 +197,21 @@ impl SizeDist {
                 format!(
                     "lognormal = {{ median = {median}, sigma = {sigma} }}: the median must be positive and sigma >= 0"
                 ),
-                "e.g. lognormal = { median = 0.005, sigma = 0.2 } (sigma: the standard deviation of ln d)",
+                match q {
+                    Quantity::Diameter => {
+                        "e.g. lognormal = { median = 0.005, sigma = 0.2 } (sigma: the standard deviation of ln d)"
+                    }
+                    Quantity::Scale => {
+                        "e.g. lognormal = { median = 1.0, sigma = 0.2 } (sigma: the standard deviation of ln s)"
+                    }
+                },
             ),
             SizeDist::Discrete { values, weights } => {
                 if values.is_empty() || values.iter().any(|d| !pos(*d)) {
                     return err(
                         "values",
-                        format!("values {values:?} must be one or more positive diameters"),
-                        "e.g. values = [0.004, 0.006]",
+                        format!("values {values:?} must be one or more positive {noun}s"),
+                        &format!("e.g. values = {range}"),
                     );
                 }
                 check_weights(weights, values.len())
@@ -254,6 +284,100 @@ impl Sizes {
     }
 }
 
+/// At most this many scale classes per distribution (see [`Scale`]).
+pub const SCALE_CLASSES: usize = 256;
+
+/// Scale classes are no closer than this relative step.
+pub const SCALE_STEP: Real = 1e-3;
+
+/// A per-particle scale factor drawn from a distribution. A mesh shape is prepared once per
+/// *class* (a value of [`Scale::values`]), when the scene is built, and each drawn factor is
+/// snapped to the nearest class in ln s: a discrete distribution's own values, else up to
+/// [`SCALE_CLASSES`] values evenly spaced in ln s from the smallest to the largest factor the
+/// distribution gives (never closer than [`SCALE_STEP`]). Each class then holds at most about
+/// 1/255 of the particles, and no factor moves by more than half a class step. Spheres take
+/// the drawn factor as it is (their diameter is per particle).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scale {
+    /// The distribution of the factor.
+    pub sizes: Sizes,
+    /// The class values, ascending.
+    pub values: Vec<Real>,
+    /// Mesh shapes of the draw: (shape index, the shape index of each class), filled by the
+    /// builder.
+    pub classes: Vec<(u32, Vec<u32>)>,
+    /// Sphere shapes of the draw: (shape index, its diameter), filled by the builder.
+    pub spheres: Vec<(u32, Real)>,
+}
+
+impl Scale {
+    /// The classes of `sizes` (none yet made).
+    pub fn new(sizes: Sizes) -> Self {
+        Scale {
+            values: class_values(&sizes.dist),
+            sizes,
+            classes: Vec::new(),
+            spheres: Vec::new(),
+        }
+    }
+
+    /// The index of the class nearest to factor `s` in ln s.
+    pub fn snap(&self, s: Real) -> usize {
+        let v = &self.values;
+        let k = v.partition_point(|&x| x < s);
+        if k == 0 {
+            return 0;
+        }
+        if k == v.len() {
+            return v.len() - 1;
+        }
+        if (s / v[k - 1]).ln() <= (v[k] / s).ln() {
+            k - 1
+        } else {
+            k
+        }
+    }
+}
+
+/// The class values of a scale distribution (ascending; empty for invalid parameters, which
+/// [`SizeDist::check_as`] reports).
+fn class_values(d: &SizeDist) -> Vec<Real> {
+    match d {
+        SizeDist::Fixed(s) => vec![*s],
+        SizeDist::Discrete { values, weights } => {
+            let mut v: Vec<Real> = values
+                .iter()
+                .zip(weights)
+                .filter(|(_, w)| **w > 0.0)
+                .map(|(s, _)| *s)
+                .collect();
+            v.sort_by(Real::total_cmp);
+            v.dedup();
+            v
+        }
+        _ => {
+            let (lo, hi) = d.bounds();
+            if !(lo > 0.0 && hi.is_finite() && hi >= lo) {
+                return Vec::new();
+            }
+            if hi == lo {
+                return vec![lo];
+            }
+            let span = (hi / lo).ln();
+            let n = ((span / SCALE_STEP.ln_1p()).ceil() as usize + 1).clamp(2, SCALE_CLASSES);
+            (0..n)
+                .map(|j| {
+                    if j + 1 == n {
+                        hi
+                    } else {
+                        lo * (span * j as Real / (n - 1) as Real).exp()
+                    }
+                })
+                .collect()
+        }
+    }
+}
+
 /// What an inserter gives each new particle: a shape from a weighted mixture and, for sphere
 /// shapes, a diameter (`None`: the shape's own).
 #[derive(Clone, Debug, PartialEq)]
@@ -262,6 +386,8 @@ pub struct Draw {
     pub shapes: Vec<(u32, Real)>,
     /// Diameters of sphere particles.
     pub diameter: Option<Sizes>,
+    /// A scale factor for every particle (mesh shapes by class, see [`Scale`]).
+    pub scale: Option<Scale>,
 }
 
 impl Draw {
@@ -270,10 +396,31 @@ impl Draw {
         Draw {
             shapes: vec![(shape, 1.0)],
             diameter: None,
+            scale: None,
         }
     }
 
-    /// The next particle's shape index and, with a diameter distribution, its diameter.
+    /// The draw restricted to shape `shape` (same sizes and scales).
+    pub fn only(&self, shape: u32) -> Self {
+        Draw {
+            shapes: vec![(shape, 1.0)],
+            ..self.clone()
+        }
+    }
+
+    /// The smallest and largest scale factor (1 and 1 without a scale).
+    pub fn scale_bounds(&self) -> (Real, Real) {
+        match &self.scale {
+            Some(s) => (
+                s.values.first().copied().unwrap_or(Real::NAN),
+                s.values.last().copied().unwrap_or(Real::NAN),
+            ),
+            None => (1.0, 1.0),
+        }
+    }
+
+    /// The next particle's shape index and, with a diameter distribution or a scaled sphere,
+    /// its diameter. A scaled mesh shape gives the index of its class.
     pub fn sample(&self, rng: &mut Rng) -> (u32, Option<Real>) {
         let shape = if self.shapes.len() == 1 {
             self.shapes[0].0
@@ -281,7 +428,18 @@ impl Draw {
             let w: Vec<Real> = self.shapes.iter().map(|s| s.1).collect();
             self.shapes[choose(rng, &w)].0
         };
-        (shape, self.diameter.as_ref().map(|s| s.sample(rng)))
+        let d = self.diameter.as_ref().map(|s| s.sample(rng));
+        let Some(sc) = &self.scale else {
+            return (shape, d);
+        };
+        let s = sc.sizes.sample(rng);
+        if let Some((_, cls)) = sc.classes.iter().find(|c| c.0 == shape) {
+            return (cls[sc.snap(s)], None);
+        }
+        match sc.spheres.iter().find(|c| c.0 == shape) {
+            Some(&(_, d0)) => (shape, Some(d.unwrap_or(d0) * s)),
+            None => (shape, d),
+        }
     }
 }
 
@@ -308,6 +466,38 @@ mod tests {
             weights: vec![0.0, 0.0],
         };
         assert_eq!(bad.check().unwrap_err().key, "weights");
+    }
+
+    #[test]
+    fn scale_classes_cover_the_range_and_snap_to_the_nearest() {
+        let u = Scale::new(Sizes::number(SizeDist::Uniform { lo: 0.8, hi: 1.25 }));
+        assert_eq!(u.values.len(), SCALE_CLASSES);
+        assert_eq!((u.values[0], *u.values.last().unwrap()), (0.8, 1.25));
+        let step = (1.25f64 / 0.8).ln() / (SCALE_CLASSES - 1) as Real;
+        let mut rng = Rng::new(9);
+        for _ in 0..10_000 {
+            let s = 0.8 + 0.45 * rng.uniform();
+            let k = u.snap(s);
+            assert!(
+                (s / u.values[k]).ln().abs() <= 0.5 * step * (1.0 + 1e-9),
+                "{s} -> {}",
+                u.values[k]
+            );
+        }
+        // a narrow range: classes SCALE_STEP apart
+        let n = Scale::new(Sizes::number(SizeDist::Uniform { lo: 1.0, hi: 1.01 }));
+        assert_eq!(n.values.len(), 11);
+        // discrete: the values themselves, sorted, zero weights dropped
+        let d = Scale::new(Sizes::number(SizeDist::Discrete {
+            values: vec![2.0, 0.5, 1.0],
+            weights: vec![1.0, 1.0, 0.0],
+        }));
+        assert_eq!(d.values, vec![0.5, 2.0]);
+        assert_eq!((d.snap(0.5), d.snap(2.0), d.snap(0.9), d.snap(1.1)), (0, 1, 0, 1));
+        let e = SizeDist::Uniform { lo: 1.2, hi: 0.8 }
+            .check_as(Quantity::Scale)
+            .unwrap_err();
+        assert!(e.hint.contains("scale factor"), "{}", e.hint);
     }
 
     #[test]

@@ -174,11 +174,13 @@ pub fn smallest_radius(draw: &Draw, shapes: &[Shape]) -> Real {
 
 fn extreme_radius(draw: &Draw, shapes: &[Shape], largest: bool) -> Real {
     let b = draw.diameter.as_ref().map(|s| s.dist.bounds());
+    let (lo, hi) = draw.scale_bounds();
+    let f = if largest { hi } else { lo };
     let radii = draw.shapes.iter().filter(|s| s.1 > 0.0).filter_map(|&(si, _)| {
         Some(match shapes.get(si as usize)? {
-            Shape::Sphere { radius } => b.map_or(*radius, |b| 0.5 * if largest { b.1 } else { b.0 }),
-            Shape::Mesh(m) if largest => m.bounding_radius,
-            Shape::Mesh(m) => m.equivalent_radius(),
+            Shape::Sphere { radius } => f * b.map_or(*radius, |b| 0.5 * if largest { b.1 } else { b.0 }),
+            Shape::Mesh(m) if largest => f * m.bounding_radius,
+            Shape::Mesh(m) => f * m.equivalent_radius(),
         })
     });
     if largest {
@@ -427,12 +429,15 @@ fn draw_sizes(draw: &Draw, shapes: &[Shape], density: Real) -> Result<(Real, Rea
             );
         };
         let hi = draw.diameter.as_ref().map(|s| s.dist.bounds().1);
-        r_max = r_max.max(size_and_mass(sh, hi, density).0);
-        let v = match (sh, &draw.diameter) {
-            (Shape::Sphere { .. }, Some(s)) => std::f64::consts::PI / 6.0 * s.mean_cube(),
-            (Shape::Sphere { radius }, None) => 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3),
-            (Shape::Mesh(m), _) => m.volume,
-        };
+        r_max = r_max.max(draw.scale_bounds().1 * size_and_mass(sh, hi, density).0);
+        // the mean of s³ over the scale factors (1 without a scale)
+        let s3 = draw.scale.as_ref().map_or(1.0, |s| s.sizes.mean_cube());
+        let v = s3
+            * match (sh, &draw.diameter) {
+                (Shape::Sphere { .. }, Some(s)) => std::f64::consts::PI / 6.0 * s.mean_cube(),
+                (Shape::Sphere { radius }, None) => 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3),
+                (Shape::Mesh(m), _) => m.volume,
+            };
         vol += w * v;
         wsum += w;
     }

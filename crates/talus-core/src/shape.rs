@@ -81,6 +81,24 @@ impl MeshShape {
         }
     }
 
+    /// The shape with every length multiplied by `s` > 0 (its file frame scaled about the file
+    /// origin): volume × s³, inertia per unit density × s⁵, the same principal axes and the
+    /// same contact geometry, scaled.
+    pub fn scaled(&self, s: Real) -> Self {
+        MeshShape {
+            body_mesh: self.body_mesh.map(|v| v * s),
+            volume: self.volume * s * s * s,
+            unit_inertia: self.unit_inertia * s.powi(5),
+            file_centroid: self.file_centroid * s,
+            body_to_file: self.body_to_file,
+            bounding_radius: self.bounding_radius * s,
+            curvature_factor: self.curvature_factor,
+            convex: self.convex.as_ref().map(|p| p.scaled(s)),
+            hull_gap: self.hull_gap.as_ref().map(|g| g.scaled(s)),
+            not_convex: self.not_convex.clone(),
+        }
+    }
+
     /// Radius of the sphere of equal volume.
     pub fn equivalent_radius(&self) -> Real {
         (3.0 * self.volume / (4.0 * std::f64::consts::PI)).cbrt()

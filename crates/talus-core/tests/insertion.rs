@@ -40,6 +40,7 @@ fn scene(amount: Amount, diameter: Option<SizeDist>, walls: bool) -> Simulation 
             draw: Draw {
                 shapes: vec![(ball, 1.0)],
                 diameter: diameter.map(Sizes::number),
+                scale: None,
             },
             material: glass,
             velocity: Vec3::new(0.0, -2.0, 0.0),
@@ -273,6 +274,7 @@ fn box_inlet_keeps_clear_of_mesh_and_plane_walls() {
             draw: Draw {
                 shapes: vec![(ball, 1.0)],
                 diameter: Some(Sizes::number(SizeDist::Uniform { lo: 0.002, hi: 0.004 })),
+                scale: None,
             },
             material: glass,
             velocity: Vec3::ZERO,
@@ -343,6 +345,7 @@ fn packs_draw_sizes_and_shapes() {
     let sized = make(Some(Draw {
         shapes: vec![(0, 1.0)],
         diameter: Some(Sizes::number(SizeDist::Uniform { lo: 0.002, hi: 0.006 })),
+        scale: None,
     }));
     let d: Vec<f64> = sized.particles().radius.iter().map(|r| 2.0 * r).collect();
     let n = d.len();
@@ -351,6 +354,7 @@ fn packs_draw_sizes_and_shapes() {
     let mixed = make(Some(Draw {
         shapes: vec![(0, 0.25), (1, 0.75)],
         diameter: None,
+        scale: None,
     }));
     let big = mixed.particles().shape.iter().filter(|&&s| s == 1).count() as f64 / 3000.0;
     assert!((big - 0.75).abs() < 3.0 * (0.75f64 * 0.25 / 3000.0).sqrt(), "{big}");

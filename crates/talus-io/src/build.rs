@@ -516,7 +516,7 @@ fn particles(ls: &LoadedScene, b: &mut SceneBuilder, errs: &mut Vec<InputError>)
             let Some((si, mi)) = group_refs(ls, b, g, shape, material, errs) else {
                 continue;
             };
-            if let Some(specs) = file_group(ls, b, file, shape, si, mi, errs) {
+            if let Some(specs) = file_group(ls, b, file, (shape, si), mi, errs) {
                 // a final.csv of an earlier run: whole, and from a run that ended
                 let path = ls.resolve(file);
                 if let Some(run) = crate::state::written_by_run(&path) {
@@ -544,6 +544,7 @@ fn particles(ls: &LoadedScene, b: &mut SceneBuilder, errs: &mut Vec<InputError>)
             count,
             shape,
             diameter,
+            scale,
             material,
             seed,
             velocity,
@@ -552,10 +553,15 @@ fn particles(ls: &LoadedScene, b: &mut SceneBuilder, errs: &mut Vec<InputError>)
         {
             // a mixture or a size distribution: each particle drawn; else one shape as before
             let first: String;
-            let (draw, name) = match (shape, diameter) {
-                (ShapeSel::Name(n), None) => (None, n.as_str()),
+            let (draw, name) = match (shape, diameter, scale) {
+                (ShapeSel::Name(n), None, None) => (None, n.as_str()),
                 _ => {
-                    let Some(d) = crate::build_insert::draw(ls, b, g, shape, diameter.as_ref(), errs) else {
+                    let keys = crate::build_insert::DrawKeys {
+                        shape,
+                        diameter: diameter.as_ref(),
+                        scale: scale.as_ref(),
+                    };
+                    let Some(d) = crate::build_insert::draw(ls, b, g, keys, errs) else {
                         continue;
                     };
                     first = b.shape_names()[d.shapes[0].0 as usize].clone();
@@ -599,20 +605,25 @@ fn particles(ls: &LoadedScene, b: &mut SceneBuilder, errs: &mut Vec<InputError>)
     }
 }
 
-/// The rows of a particle file as particles of shape `si` and material `mi`; `None` when the
-/// file cannot be read (the error is in `errs`).
+/// The rows of a particle file as particles of shape `si` (named `shape`) and material `mi`;
+/// `None` when the file cannot be read (the error is in `errs`). A mesh row whose radius is
+/// not the shape's volume-equivalent radius is that shape scaled (a `final.csv` of a run with a
+/// scale distribution): rows within 1e-9 of a scale already made share it.
 fn file_group(
     ls: &LoadedScene,
-    b: &SceneBuilder,
+    b: &mut SceneBuilder,
     file: &Path,
-    shape: &str,
-    si: u32,
+    (shape, si): (&str, u32),
     mi: u32,
     errs: &mut Vec<InputError>,
 ) -> Option<Vec<ParticleSpec>> {
     let path = ls.resolve(file);
     let rows = csv::read(&path).map_err(|e| errs.push(e)).ok()?;
     let mut specs = Vec::with_capacity(rows.len());
+    let r_eq = match b.shape(si) {
+        Some(Shape::Mesh(m)) => Some(m.equivalent_radius()),
+        _ => None,
+    };
     for r in rows {
         if let Some(sh) = &r.shape {
             if sh != shape {
@@ -629,22 +640,24 @@ fn file_group(
             .quat
             .map(|q| Quat::from_xyzw(q[1], q[2], q[3], q[0]))
             .unwrap_or(Quat::IDENTITY);
-        let radius = match b.shape(si) {
-            Some(Shape::Mesh(m)) => {
-                // a Talus final.csv carries the volume-equivalent radius: accept it
-                let same = |d: f64| (0.5 * d - m.equivalent_radius()).abs() <= 1e-9 * m.equivalent_radius();
-                if r.diameter.is_some_and(|d| !same(d)) {
-                    errs.push(InputError::new(
-                        &path,
-                        format!("line {}", r.line),
-                        format!("the diameter or radius differs from the size of mesh shape '{shape}'"),
-                        "sizes of mesh particles come from the shape's STL and scale: drop the column (a final.csv's volume-equivalent radius is accepted)",
-                    ));
-                    continue;
+        let (row_shape, radius) = match (r_eq, r.diameter) {
+            (Some(req), Some(d)) => {
+                let s = 0.5 * d / req;
+                match b.scaled_shape_near(si, s, 1e-9) {
+                    Some(k) => (k, None),
+                    None => {
+                        errs.push(InputError::new(
+                            &path,
+                            format!("line {}", r.line),
+                            format!("radius {} of mesh shape '{shape}' is not positive and finite", 0.5 * d),
+                            "give the volume-equivalent radius of the (scaled) mesh particle, or drop the column",
+                        ));
+                        continue;
+                    }
                 }
-                None
             }
-            _ => r.diameter.map(|d| 0.5 * d),
+            (Some(_), None) => (si, None),
+            _ => (si, r.diameter.map(|d| 0.5 * d)),
         };
         specs.push(ParticleSpec {
             vel: v3(r.vel),
@@ -652,7 +665,7 @@ fn file_group(
             orient,
             radius,
             fixed: r.fixed,
-            ..ParticleSpec::new(r.id, si, mi, v3(r.pos))
+            ..ParticleSpec::new(r.id, row_shape, mi, v3(r.pos))
         });
     }
     Some(specs)

@@ -4,15 +4,22 @@
 //! core's; this names what the file got wrong in its own terms.
 
 use crate::error::InputError;
-use crate::scene::{GroupSec, InletSec, LoadedScene, ShapeSel, SizeSec};
+use crate::scene::{GroupSec, InletSec, LoadedScene, ScaleSec, ShapeSel, SizeSec};
 use crate::scene_insert::{BasisSec, DistSec};
 use talus_core::builder::SceneBuilder;
-use talus_core::dist::{Basis, Draw, SizeDist, Sizes};
+use talus_core::dist::{Basis, Draw, Scale, SizeDist, Sizes};
 use talus_core::insert::{Amount, Inlet, StreamSpec};
 use talus_core::Vec3;
 
 fn v3(a: [f64; 3]) -> Vec3 {
     Vec3::from_array(a)
+}
+
+/// What a group draws each particle's shape and size from: `shape`, `diameter` and `scale`.
+pub(crate) struct DrawKeys<'a> {
+    pub shape: &'a ShapeSel,
+    pub diameter: Option<&'a SizeSec>,
+    pub scale: Option<&'a ScaleSec>,
 }
 
 /// The shapes and sizes group `group` draws from; `None` (with errors) when a name or the
@@ -21,10 +28,10 @@ pub(crate) fn draw(
     ls: &LoadedScene,
     b: &SceneBuilder,
     group: &str,
-    shape: &ShapeSel,
-    diameter: Option<&SizeSec>,
+    keys: DrawKeys,
     errs: &mut Vec<InputError>,
 ) -> Option<Draw> {
+    let shape = keys.shape;
     let key = format!("particles.{group}.shape");
     let mut shapes = Vec::new();
     if let ShapeSel::Mix(m) = shape {
@@ -53,11 +60,19 @@ pub(crate) fn draw(
             }
         }
     }
-    let diameter = match diameter {
+    let diameter = match keys.diameter {
         None => None,
         Some(d) => Some(sizes(ls, &format!("particles.{group}.diameter"), d, errs)?),
     };
-    ok.then_some(Draw { shapes, diameter })
+    let scale = match keys.scale {
+        None => None,
+        Some(s) => Some(Scale::new(sizes(ls, &format!("particles.{group}.scale"), &s.0, errs)?)),
+    };
+    ok.then_some(Draw {
+        shapes,
+        diameter,
+        scale,
+    })
 }
 
 /// A `diameter` value as a size distribution: exactly one kind, `weights` only with `values`.
@@ -129,6 +144,7 @@ pub(crate) fn stream(ls: &LoadedScene, b: &mut SceneBuilder, group: &str, g: &Gr
         mass_flow,
         shape,
         diameter,
+        scale,
         material,
         velocity,
         start,
@@ -166,7 +182,12 @@ pub(crate) fn stream(ls: &LoadedScene, b: &mut SceneBuilder, group: &str, g: &Gr
             ),
         ));
     }
-    let draw = draw(ls, b, group, shape, diameter.as_ref(), errs);
+    let keys = DrawKeys {
+        shape,
+        diameter: diameter.as_ref(),
+        scale: scale.as_ref(),
+    };
+    let draw = draw(ls, b, group, keys, errs);
     let (Some(amount), Some(material), Some(draw)) = (amount, mat, draw) else {
         return;
     };

@@ -3,7 +3,7 @@
 //! [`crate::build`].
 
 use crate::error::InputError;
-pub use crate::scene_insert::{InletSec, ShapeSel, SizeSec};
+pub use crate::scene_insert::{InletSec, ScaleSec, ShapeSel, SizeSec};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -270,6 +270,9 @@ pub enum GroupSec {
         /// Sphere diameters: one, or a distribution (default: the shape's).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         diameter: Option<SizeSec>,
+        /// A factor on each particle's size: one, or a distribution (default 1).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        scale: Option<ScaleSec>,
         /// Material name.
         material: String,
         /// Random seed.
@@ -297,6 +300,9 @@ pub enum GroupSec {
         /// Sphere diameters: one, or a distribution (default: the shape's).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         diameter: Option<SizeSec>,
+        /// A factor on each particle's size: one, or a distribution (default 1).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        scale: Option<ScaleSec>,
         /// Material name.
         material: String,
         /// Initial velocity [m/s].

@@ -140,12 +140,18 @@ pub enum InletSec {
     },
 }
 
-struct SizeVisitor;
+/// `scale = 1.2` or a distribution table of factors (the forms of [`SizeSec`]).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+#[serde(transparent)]
+pub struct ScaleSec(pub SizeSec);
+
+/// Reads a [`SizeSec`]; the text says what its numbers are.
+struct SizeVisitor(&'static str);
 
 impl<'de> Visitor<'de> for SizeVisitor {
     type Value = SizeSec;
     fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        f.write_str("a diameter in m, or a distribution such as { uniform = [0.004, 0.006] }")
+        f.write_str(self.0)
     }
     fn visit_f64<E: de::Error>(self, v: f64) -> Result<SizeSec, E> {
         Ok(SizeSec::Fixed(v))
@@ -163,7 +169,18 @@ impl<'de> Visitor<'de> for SizeVisitor {
 
 impl<'de> Deserialize<'de> for SizeSec {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        d.deserialize_any(SizeVisitor)
+        d.deserialize_any(SizeVisitor(
+            "a diameter in m, or a distribution such as { uniform = [0.004, 0.006] }",
+        ))
+    }
+}
+
+impl<'de> Deserialize<'de> for ScaleSec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(SizeVisitor(
+            "a scale factor, or a distribution such as { uniform = [0.8, 1.25] }",
+        ))
+        .map(ScaleSec)
     }
 }
 

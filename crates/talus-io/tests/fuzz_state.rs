@@ -78,6 +78,7 @@ kind = "pack"
 region = { box = { min = [0.01, 0.01, 0.01], max = [0.09, 0.05, 0.09] } }
 count = 6
 shape = "ico"
+scale = { uniform = [0.8, 1.2] }
 material = "glass"
 random_orientation = true
 [particles.pour]
@@ -85,6 +86,7 @@ kind = "stream"
 inlet = { disc = { center = [0.05, 0.1, 0.05], normal = [0.0, -1.0, 0.0], radius = 0.03 } }
 rate = 2000.0
 shape = { names = ["ball", "ico"], weights = [0.8, 0.2] }
+scale = { values = [0.9, 1.0, 1.1] }
 material = "glass"
 velocity = [0.0, -0.5, 0.0]
 stop = 0.005

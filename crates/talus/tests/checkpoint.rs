@@ -295,6 +295,99 @@ fn an_icosahedron_pour_resumed_from_a_checkpoint_writes_the_uninterrupted_files(
     assert!(!d.join("changed").exists());
 }
 
+/// Icosahedra of scales 0.7 to 1.3 (`scale = { uniform = ... }`) poured by a stream onto a
+/// floor.
+fn scaled_scene(dir: &Path) -> PathBuf {
+    let p = ico_scene(dir);
+    let text = std::fs::read_to_string(&p).unwrap();
+    let pack = text.find("[particles.pour]").unwrap();
+    let walls = text.find("[walls.floor]").unwrap();
+    let stream = r#"[particles.pour]
+kind = "stream"
+inlet = { box = { min = [0.0, 0.01, 0.0], max = [0.07, 0.04, 0.07] } }
+rate = 4000.0
+stop = 0.008
+every = 0.002
+shape = "ico"
+scale = { uniform = [0.7, 1.3] }
+material = "glass"
+seed = 5
+velocity = [0.0, -1.0, 0.0]
+random_orientation = true
+
+"#;
+    let text = format!("{}{}{}", &text[..pack], stream, &text[walls..]);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn a_pour_of_scaled_icosahedra_resumes_bit_for_bit_and_its_final_csv_reads_back_at_its_sizes() {
+    resume_equals_uninterrupted("ckpt-scaled", scaled_scene, 1e-5, [300, 600, 1200]);
+    let d = std::env::temp_dir().join(format!("talus-test-{}-ckpt-scaled", std::process::id()));
+    // the sizes: many classes, within the range
+    let fin = std::fs::read_to_string(d.join("full/final.csv")).unwrap();
+    let r0 = {
+        let m = talus_core::shape::MeshShape::new(&talus_core::mesh::primitives::icosphere(0, 0.006), 4.0);
+        m.equivalent_radius()
+    };
+    let radii: Vec<f64> = fin
+        .lines()
+        .skip(1)
+        .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert!(radii.len() > 20, "{}", radii.len());
+    let mut classes: Vec<u64> = radii.iter().map(|r| r.to_bits()).collect();
+    classes.sort();
+    classes.dedup();
+    assert!(classes.len() > radii.len() / 2, "{} classes", classes.len());
+    for r in &radii {
+        assert!((0.7 - 1e-12..=1.3 + 1e-12).contains(&(r / r0)), "{}", r / r0);
+    }
+    // final.csv as a file group: each particle at its size (mass and inertia of its class)
+    let full = talus_io::build::build(&talus_io::scene::load(&d.join("scene.toml"), &[]).unwrap()).unwrap();
+    let text = std::fs::read_to_string(d.join("scene.toml")).unwrap();
+    let pour = text.find("[particles.pour]").unwrap();
+    let walls = text.find("[walls.floor]").unwrap();
+    let back = format!(
+        "{}[particles.pour]\nkind = \"file\"\nfile = \"full/final.csv\"\nshape = \"ico\"\nmaterial = \"glass\"\n\n{}",
+        &text[..pour],
+        &text[walls..]
+    );
+    std::fs::write(d.join("back.toml"), back).unwrap();
+    // rows spread apart (the run ended mid-impact, which a start refuses), sizes as written
+    let head = fin.lines().next().unwrap();
+    let y = head.split(',').position(|c| c == "y").unwrap();
+    let mut rows = vec![head.to_string()];
+    for (k, l) in fin.lines().skip(1).enumerate() {
+        let mut c: Vec<String> = l.split(',').map(String::from).collect();
+        c[y] = format!("{}", 0.05 + 0.03 * k as f64);
+        rows.push(c.join(","));
+    }
+    std::fs::create_dir_all(d.join("spread")).unwrap();
+    std::fs::write(d.join("spread/final.csv"), rows.join("\n") + "\n").unwrap();
+    let back = std::fs::read_to_string(d.join("back.toml"))
+        .unwrap()
+        .replace("full/final.csv", "spread/final.csv");
+    std::fs::write(d.join("back.toml"), back).unwrap();
+    let ls = talus_io::scene::load(&d.join("back.toml"), &[]).unwrap();
+    let read = talus_io::build::build(&ls).unwrap();
+    let mut sim = full.sim;
+    sim.advance(full.nsteps);
+    let (a, b) = (sim.particles(), read.sim.particles());
+    assert_eq!(a.len(), b.len());
+    for i in 0..a.len() {
+        let j = (0..b.len()).find(|&j| b.id[j] == a.id[i]).unwrap();
+        assert!(
+            (a.mass[i] - b.mass[j]).abs() <= 1e-14 * a.mass[i],
+            "{} {}",
+            a.mass[i],
+            b.mass[j]
+        );
+        assert!((a.inertia[i] - b.inertia[j]).length() <= 1e-13 * a.inertia[i].length());
+    }
+}
+
 /// The soak scene: 20 020 spheres of 5 to 7 mm poured by a stream for 0.5 s into a box of
 /// planes, settling until 0.9 s, a checkpoint every 0.15 s.
 fn soak_scene(dir: &Path) -> PathBuf {

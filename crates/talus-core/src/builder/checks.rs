@@ -191,10 +191,7 @@ pub fn time_step(sim: &Simulation, errs: &mut Vec<BuildError>, warnings: &mut Ve
     for st in sim.streams() {
         let m = &sim.materials()[st.spec.material as usize];
         for &(si, _) in &st.spec.draw.shapes {
-            let one = crate::dist::Draw {
-                shapes: vec![(si, 1.0)],
-                diameter: st.spec.draw.diameter.clone(),
-            };
+            let one = st.spec.draw.only(si);
             let r = crate::insert::smallest_radius(&one, sim.shapes());
             let t = rayleigh_time(r, m.density, m.youngs_modulus, m.poisson_ratio);
             t_r = t_r.min(t);

@@ -202,6 +202,8 @@ pub struct SceneBuilder {
     default: Option<Interaction>,
     shape_names: Vec<String>,
     shapes: Vec<Shape>,
+    /// Scaled copies of mesh shapes made so far: (shape, factor bits) → index.
+    scaled: BTreeMap<(u32, u64), u32>,
     wall_names: Vec<String>,
     /// Prescribed motions, by wall index.
     wall_motions: Vec<(usize, crate::wall::WallMotion)>,
@@ -222,6 +224,7 @@ impl SceneBuilder {
             default: None,
             shape_names: Vec::new(),
             shapes: Vec::new(),
+            scaled: BTreeMap::new(),
             wall_names: Vec::new(),
             wall_motions: Vec::new(),
             walls: Vec::new(),
@@ -301,6 +304,64 @@ impl SceneBuilder {
         self.shape_names.push(name.into());
         self.shapes.push(s);
         (self.shapes.len() - 1) as u32
+    }
+
+    /// The index of shape `k` scaled by `s`: `k` itself for s = 1 or a sphere shape (whose
+    /// diameter is per particle), else a copy of the mesh shape made the first time it is
+    /// asked for ([`MeshShape::scaled`]), with the same name. `None` for an unknown shape or a
+    /// factor that is not positive and finite.
+    pub fn scaled_shape(&mut self, k: u32, s: Real) -> Option<u32> {
+        if !(s > 0.0 && s.is_finite()) {
+            return None;
+        }
+        let m = match self.shapes.get(k as usize)? {
+            Shape::Mesh(m) if s != 1.0 => m.clone(),
+            _ => return Some(k),
+        };
+        if let Some(&c) = self.scaled.get(&(k, s.to_bits())) {
+            return Some(c);
+        }
+        let name = self.shape_names[k as usize].clone();
+        let c = self.push_shape(&name, Shape::Mesh(Arc::new(m.scaled(s))));
+        self.scaled.insert((k, s.to_bits()), c);
+        Some(c)
+    }
+
+    /// [`scaled_shape`](Self::scaled_shape) reusing a copy of shape `k` already made whose
+    /// factor is within `rel` of `s` (relative); a factor within `rel` of 1 is `k` itself.
+    pub fn scaled_shape_near(&mut self, k: u32, s: Real, rel: Real) -> Option<u32> {
+        if !(s > 0.0 && s.is_finite()) {
+            return None;
+        }
+        if (s - 1.0).abs() <= rel {
+            return self.scaled_shape(k, 1.0);
+        }
+        let near = self
+            .scaled
+            .range((k, 0)..=(k, u64::MAX))
+            .find(|((_, bits), _)| (Real::from_bits(*bits) - s).abs() <= rel * s)
+            .map(|(_, &c)| c);
+        near.or_else(|| self.scaled_shape(k, s))
+    }
+
+    /// The scale classes of `draw`'s shapes, made now ([`crate::dist::Scale`]).
+    fn make_scale_classes(&mut self, draw: &mut Draw) {
+        let Some(mut sc) = draw.scale.take() else { return };
+        for &(si, _) in &draw.shapes {
+            match self.shapes.get(si as usize) {
+                Some(Shape::Mesh(_)) => {
+                    let cls = sc
+                        .values
+                        .iter()
+                        .map(|&v| self.scaled_shape(si, v).unwrap_or(si))
+                        .collect();
+                    sc.classes.push((si, cls));
+                }
+                Some(Shape::Sphere { radius }) => sc.spheres.push((si, 2.0 * radius)),
+                None => {}
+            }
+        }
+        draw.scale = Some(sc);
     }
 
     /// Shape by index.
@@ -412,17 +473,24 @@ impl SceneBuilder {
     /// Adds a pack group whose particles take their shape and size from `draw` (`spec.shape`
     /// is then unused); sizes come from their own stream of the seed, so that the positions of
     /// a pack of one size are those [`pack`](Self::pack) gives.
-    pub fn pack_drawn(&mut self, group: &str, spec: PackSpec, draw: Draw) {
+    pub fn pack_drawn(&mut self, group: &str, spec: PackSpec, mut draw: Draw) {
         self.errors.extend(validate::pack(group, &spec));
-        self.errors.extend(validate::draw(group, &draw, &self.shapes));
+        let bad = validate::draw(group, &draw, &self.shapes);
+        if bad.is_empty() {
+            self.make_scale_classes(&mut draw);
+        }
+        self.errors.extend(bad);
         self.check_refs(group, Some((spec.shape, spec.material)));
         self.groups.push((group.into(), Group::Pack(spec, Some(draw))));
     }
 
     /// Adds a stream: particles inserted while the simulation runs ([`crate::insert`]). Its
     /// values are checked when the scene is built.
-    pub fn stream(&mut self, group: &str, spec: StreamSpec) {
+    pub fn stream(&mut self, group: &str, mut spec: StreamSpec) {
         let draw_errors = validate::draw(group, &spec.draw, &self.shapes);
+        if draw_errors.is_empty() {
+            self.make_scale_classes(&mut spec.draw);
+        }
         let density = self.materials.get(spec.material as usize).map(|m| m.density);
         if let (true, Some(rho)) = (draw_errors.is_empty(), density) {
             // the stream's own values now, reported with every other error of the scene

@@ -145,7 +145,8 @@ pub fn pack(group: &str, p: &PackSpec) -> Vec<BuildError> {
 }
 
 /// What a pack or stream draws: known shapes with weights that sum to more than 0, a valid
-/// size distribution, and a diameter distribution only with sphere shapes.
+/// size distribution, a diameter distribution only with sphere shapes, and a valid scale
+/// distribution (not with a diameter one).
 pub fn draw(group: &str, d: &crate::dist::Draw, shapes: &[crate::shape::Shape]) -> Vec<BuildError> {
     let mut e = Vec::new();
     let weights: Vec<crate::Real> = d.shapes.iter().map(|s| s.1).collect();
@@ -178,7 +179,31 @@ pub fn draw(group: &str, d: &crate::dist::Draw, shapes: &[crate::shape::Shape]) 
             e.push(BuildError::new(
                 format!("particles.{group}.diameter"),
                 "a diameter distribution is for sphere shapes; a mesh shape takes its size from its STL and scale",
-                "leave diameter out for mesh shapes, or give them shapes of their own sizes in a mixture",
+                "give mesh shapes a scale distribution instead, e.g. scale = { uniform = [0.8, 1.25] }",
+            ));
+        }
+        if d.scale.is_some() {
+            e.push(BuildError::new(
+                format!("particles.{group}.scale"),
+                "both diameter and scale are given",
+                "keep one: diameter sets sphere diameters, scale multiplies the shapes' sizes",
+            ));
+        }
+    }
+    if let Some(s) = &d.scale {
+        let bad = s.sizes.dist.check_as(crate::dist::Quantity::Scale).err();
+        if let Some(w) = bad {
+            let key = if w.key.is_empty() {
+                format!("particles.{group}.scale")
+            } else {
+                format!("particles.{group}.scale.{}", w.key)
+            };
+            e.push(BuildError::new(key, w.message, w.hint));
+        } else if s.values.is_empty() {
+            e.push(BuildError::new(
+                format!("particles.{group}.scale"),
+                "the scale distribution gives no factor",
+                "give positive factors, e.g. scale = { uniform = [0.8, 1.25] }",
             ));
         }
     }

@@ -96,10 +96,7 @@ impl Simulation {
                 if !matches!(self.shapes.get(si as usize), Some(crate::shape::Shape::Sphere { .. })) {
                     continue;
                 }
-                let one = crate::dist::Draw {
-                    shapes: vec![(si, 1.0)],
-                    diameter: st.spec.draw.diameter.clone(),
-                };
+                let one = st.spec.draw.only(si);
                 let r = crate::insert::smallest_radius(&one, &self.shapes);
                 let m = crate::particles::sphere_mass(r, self.materials[mi].density);
                 let t = |meff: Real, reff: Real, yeff: Real| 2.87 * (meff * meff / (reff * yeff * yeff)).powf(0.2);

@@ -87,6 +87,21 @@ impl HullGap {
         }
     }
 
+    /// The gap of the mesh scaled by `s` about the origin.
+    pub fn scaled(&self, s: Real) -> HullGap {
+        let m = self.mapped(|p| p * s);
+        HullGap {
+            depth: self.depth * s,
+            fold: m.fold.map(|(h, e)| (h * s, e)),
+            volume_gap: self.volume_gap * s * s * s,
+            hull_volume: self.hull_volume * s * s * s,
+            size: self.size * s,
+            tolerance: self.tolerance * s,
+            precision: self.precision * s,
+            ..m
+        }
+    }
+
     /// Whether the hull may stand for the mesh: vertex depth and the volume between the two
     /// surfaces (as a shell over the hull's area) both within the tolerance.
     pub fn within(&self, hull_area: Real) -> bool {

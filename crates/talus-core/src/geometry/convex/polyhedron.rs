@@ -62,6 +62,36 @@ pub(super) struct FacePlane {
 }
 
 impl ConvexPolyhedron {
+    /// The polyhedron scaled by `s` > 0 about its frame's origin (same faces and graph).
+    pub fn scaled(&self, s: Real) -> Self {
+        let planes = |t: &[FacePlane]| -> Vec<FacePlane> {
+            t.iter()
+                .map(|p| FacePlane {
+                    offset: p.offset * s,
+                    ..*p
+                })
+                .collect()
+        };
+        ConvexPolyhedron {
+            vertices: self.vertices.iter().map(|v| *v * s).collect(),
+            faces: self
+                .faces
+                .iter()
+                .map(|f| Face {
+                    offset: f.offset * s,
+                    ..f.clone()
+                })
+                .collect(),
+            bounding_radius: self.bounding_radius * s,
+            centre: self.centre * s,
+            origin_radius: self.origin_radius * s,
+            start: self.start.clone(),
+            nbr: self.nbr.clone(),
+            lab: self.lab.clone(),
+            planes_as: [planes(&self.planes_as[0]), planes(&self.planes_as[1])],
+        }
+    }
+
     /// From a closed mesh (as checked by `mesh::repair::build`); `Err(reason)` if the mesh is
     /// not convex (some vertex more than [`CONVEX_TOLERANCE`] × the bounding radius in front of a
     /// face plane).

@@ -78,9 +78,9 @@ ENV
 # shellcheck disable=SC1091
 . "$here/env.sh"
 
-if [ ! -f "$src/.wmake-done" ]; then
+if [ ! -f "$src/.wmake-done" ] || [ ! -x "$tree/platforms/tools/linux64Gcc/wmkdepend" ]; then
   say "building wmake's tools and the lnInclude links"
-  (cd "$tree/wmake/src" && make -s >/dev/null)
+  (cd "$tree/wmake/src" && WM_PROJECT_DIR="$tree" make -s >/dev/null)
   for d in OpenFOAM OSspecific/POSIX finiteVolume meshTools fvOptions; do
     (cd "$tree/src/$d" && "$WM_DIR/wmakeLnInclude" -u . >/dev/null 2>&1)
   done
@@ -91,16 +91,11 @@ fi
 say "building libtalus_cfd.so"
 (cd "$root" && cargo build --release --quiet -p talus-cfd)
 
-# 4. the solver (GPL-3, coupling/openfoam/solver), when present
+# 4. the applications (apps/: the solver pimpleTalusFoam, talusLambda)
 for app in "$here"/apps/*/; do
   [ -d "$app" ] || continue
   say "building $(basename "$app")"
   mkdir -p "$here/bin" "$here/lib"
   (cd "$app" && WM_PROJECT_DIR="$tree" wmake >/dev/null)
 done
-if [ -d "$here/solver" ]; then
-  say "building the solver"
-  mkdir -p "$here/bin" "$here/lib"
-  (cd "$here/solver" && WM_PROJECT_DIR="$tree" wmake >/dev/null)
-fi
 say "done; source coupling/openfoam/env.sh before building or running a coupled case"

@@ -77,6 +77,28 @@ int32_t talus_cfd_update_forcing(const TalusCfd *h, int32_t n_cells, const doubl
    talus_cfd_advance calls until set again. */
 int32_t talus_cfd_set_loads(TalusCfd *h, int32_t n_bodies, const double *loads);
 
+/* Sets every body's forcing target (used by talus_cfd_body_velocity and
+   talus_cfd_update_forcing until the next talus_cfd_advance) to the velocity and spin it
+   would reach over dt under the fluid's load loads (6 values per body, as for
+   talus_cfd_set_loads) and the DEM's last contact and gravity forces: the body equation
+   iterated over the outer correctors of a step. change (may be null) gets the largest change
+   of a target from the previous one [m/s]. */
+int32_t talus_cfd_set_trial(TalusCfd *h, int32_t n_bodies, const double *loads, double dt, double *change);
+
+/* Makes talus_cfd_begin_step project the bodies inflated by delta ≥ 0 [m]: spheres as of
+   radius r + δ, mesh bodies scaled so that their nearest face moves out by δ (0, the default:
+   the bodies as they are). For a forcing that blends a covered cell's velocity by λ, whose
+   no-slip surface lies about 0.2 cells inside the body's (docs/cfd-coupling.md). */
+int32_t talus_cfd_set_forcing_offset(TalusCfd *h, double delta);
+
+/* Copies the scene's gravity (xyz, m/s²) into g: the acceleration the DEM applies to the
+   bodies, and the one a solver's buoyancy −ρ_f V g uses. */
+int32_t talus_cfd_gravity(const TalusCfd *h, double *g);
+
+/* Copies every body's forcing target, velocity and spin (xyz each), into the caller's arrays
+   of 3 n_bodies values: the trial ones after talus_cfd_set_trial, else the bodies' own. */
+int32_t talus_cfd_trial_states(const TalusCfd *h, int32_t n_bodies, double *vel, double *omega);
+
 /* Advances the DEM over a flow step dt (a whole multiple of the scene's DEM step), the loads
    frozen. */
 int32_t talus_cfd_advance(TalusCfd *h, double dt);

@@ -144,6 +144,14 @@ pub struct Coupling {
     scratch: ClipScratch,
     /// The polytope standing for a sphere of each radius (keyed by the radius's bits).
     spheres: Vec<(u64, ConvexPolyhedron)>,
+    /// Forcing targets until the next `advance`: each body's trial velocity and spin
+    /// ([`Coupling::set_trial`]); `None`: the bodies' own.
+    trial: Option<Vec<[Vec3; 2]>>,
+    /// The forcing's offset [m] ([`Coupling::set_forcing_offset`]), with the inflated polytopes
+    /// of the spheres (by radius bits) and of the mesh shapes (by shape index).
+    offset: f64,
+    inflated_spheres: Vec<(u64, ConvexPolyhedron)>,
+    inflated_shapes: Vec<(u32, ConvexPolyhedron)>,
 }
 
 /// Subdivisions of the icosahedron that stands for a sphere in λ: 1280 faces, edges of 0.09 R.
@@ -203,6 +211,10 @@ impl Coupling {
             overlaps: Vec::new(),
             scratch: ClipScratch::default(),
             spheres,
+            trial: None,
+            offset: 0.0,
+            inflated_spheres: Vec::new(),
+            inflated_shapes: Vec::new(),
         })
     }
 
@@ -282,6 +294,42 @@ impl Coupling {
     }
 
     /// The overlap list of the bodies where they are now, body by body, cells ascending.
+    /// Makes `begin_step` project the bodies inflated by `delta` ≥ 0 [m] (0: the bodies as
+    /// they are, the default): a sphere of radius r as one of r + δ, a mesh body scaled about
+    /// its centre of mass so that its nearest face moves out by δ (every face of a body whose
+    /// faces are equidistant from its centre, such as a cube or an icosahedron, moves by δ).
+    /// A solver whose forcing makes a covered cell the λ-weighted blend of the body's and the
+    /// fluid's velocity sees the body's no-slip surface about 0.2 cells inside the true one;
+    /// projecting it inflated by that much puts it back (docs/cfd-coupling.md). Σ λ V is then
+    /// the inflated bodies' volume; `body_volumes` stays the true one.
+    pub fn set_forcing_offset(&mut self, delta: f64) -> Result<(), String> {
+        if !(delta.is_finite() && delta >= 0.0) {
+            return Err(format!("the forcing offset {delta} m must be finite and at least 0"));
+        }
+        self.offset = delta;
+        self.inflated_spheres.clear();
+        self.inflated_shapes.clear();
+        if delta == 0.0 {
+            return Ok(());
+        }
+        for (bits, _) in &self.spheres {
+            self.inflated_spheres
+                .push((*bits, sphere_polytope(f64::from_bits(*bits) + delta)?));
+        }
+        for (k, shape) in self.sim.shapes().iter().enumerate() {
+            if let Shape::Mesh(m) = shape {
+                if let Some(c) = &m.convex {
+                    let inradius = c.faces.iter().map(|f| f.offset).fold(f64::INFINITY, f64::min);
+                    if inradius.is_nan() || inradius <= 0.0 {
+                        return Err(format!("shape {k}: its centre of mass is not inside every face"));
+                    }
+                    self.inflated_shapes.push((k as u32, c.scaled(1.0 + delta / inradius)));
+                }
+            }
+        }
+        Ok(())
+    }
+
     pub fn begin_step(&mut self) -> Result<(), String> {
         let mesh = self.mesh.as_ref().ok_or("no mesh: call set_mesh first")?;
         let idx = self.indices();
@@ -296,11 +344,19 @@ impl Coupling {
                     .convex
                     .as_ref()
                     .ok_or_else(|| format!("body {} is not convex", p.id[i]))?;
+                let c = match self.inflated_shapes.iter().find(|(k, _)| *k == p.shape[i]) {
+                    Some((_, inflated)) => inflated,
+                    None => c,
+                };
                 (c, p.orient[i])
             } else {
                 let bits = p.radius[i].to_bits();
-                let c = self
-                    .spheres
+                let table = if self.offset > 0.0 {
+                    &self.inflated_spheres
+                } else {
+                    &self.spheres
+                };
+                let c = table
                     .iter()
                     .find(|(r, _)| *r == bits)
                     .map(|(_, c)| c)
@@ -381,7 +437,7 @@ impl Coupling {
             return Err(format!("velocity buffer of {} for {n} cells (3 each)", out.len()));
         }
         out.fill(0.0);
-        let states = self.body_states();
+        let states = self.targets();
         for o in &self.overlaps {
             let [x, v, w] = states[o.body as usize];
             let u = (v + w.cross(o.centroid - x)) * o.lambda;
@@ -408,7 +464,7 @@ impl Coupling {
         if !(alpha.is_finite() && dt.is_finite() && dt > 0.0) {
             return Err(format!("alpha = {alpha} and dt = {dt} must be finite, dt positive"));
         }
-        let states = self.body_states();
+        let states = self.targets();
         for o in &self.overlaps {
             let [x, v, w] = states[o.body as usize];
             let ub = v + w.cross(o.centroid - x);
@@ -418,6 +474,78 @@ impl Coupling {
             }
         }
         Ok(())
+    }
+
+    /// Each body's position with the velocity and spin the forcing aims at: the trial ones
+    /// when set, else the body's own.
+    fn targets(&self) -> Vec<[Vec3; 3]> {
+        let mut s = self.body_states();
+        if let Some(t) = &self.trial {
+            for (b, [v, w]) in t.iter().enumerate() {
+                s[b][1] = *v;
+                s[b][2] = *w;
+            }
+        }
+        s
+    }
+
+    /// Sets each body's forcing target to the velocity and spin it would reach over `dt` under
+    /// the fluid's load `loads` (6 per body, as for [`Coupling::set_loads`]) and the forces of
+    /// the DEM's last evaluation (contacts, gravity): v + dt F/m and, with the world inertia
+    /// I = R diag(I_b) Rᵀ, I⁻¹ (L + dt T) (spheres: ω + dt T / I). The outer correctors of a
+    /// step call this with their latest load, which iterates the body equation of Kempe &
+    /// Fröhlich (2012) within the step (docs/cfd-coupling.md); `advance` clears the targets.
+    /// Fixed bodies keep their own velocity. Returns the largest change of a target speed
+    /// (|Δv| + |Δω| × bounding radius) from the previous targets, for the solver's report.
+    pub fn set_trial(&mut self, loads: &[f64], dt: f64) -> Result<f64, String> {
+        if loads.len() != 6 * self.ids.len() {
+            return Err(format!(
+                "{} load values for {} bodies (6 each)",
+                loads.len(),
+                self.ids.len()
+            ));
+        }
+        if !(dt.is_finite() && dt > 0.0) || loads.iter().any(|x| !x.is_finite()) {
+            return Err(format!("dt = {dt} must be positive and the loads finite"));
+        }
+        let before = self.targets();
+        let idx = self.indices();
+        let p = self.sim.particles();
+        let mut out = Vec::with_capacity(idx.len());
+        let mut change: f64 = 0.0;
+        for (b, &i) in idx.iter().enumerate() {
+            let l = &loads[6 * b..6 * b + 6];
+            let (fl, tl) = (Vec3::new(l[0], l[1], l[2]), Vec3::new(l[3], l[4], l[5]));
+            let (v, w) = if p.fixed[i] {
+                (p.vel[i], p.omega[i])
+            } else {
+                let f = p.force[i] - p.ext_force[i] + fl;
+                let t = p.torque[i] - p.ext_torque[i] + tl;
+                let v = p.vel[i] + dt / p.mass[i] * f;
+                let w = if p.rigid[i] {
+                    let q = p.orient[i];
+                    let l_new = p.angmom[i] + dt * t;
+                    q * ((q.inverse() * l_new) / p.inertia[i])
+                } else {
+                    p.omega[i] + dt * t / p.inertia[i].x
+                };
+                (v, w)
+            };
+            let r = p.radius[i].max(match self.sim.shapes().get(p.shape[i] as usize) {
+                Some(Shape::Mesh(m)) => m.bounding_radius,
+                _ => 0.0,
+            });
+            change = change.max((v - before[b][1]).length() + (w - before[b][2]).length() * r);
+            out.push([v, w]);
+        }
+        self.trial = Some(out);
+        Ok(change)
+    }
+
+    /// The forcing targets (velocity, spin) per body: the trial ones when set, else the
+    /// bodies' own.
+    pub fn trial_states(&self) -> Vec<[Vec3; 2]> {
+        self.targets().into_iter().map(|[_, v, w]| [v, w]).collect()
     }
 
     /// Sets the fluid's force and torque on each body (six numbers per body), held until the
@@ -450,6 +578,7 @@ impl Coupling {
             ));
         }
         let n = n.round() as u64;
+        self.trial = None;
         self.sim.advance(n);
         if let Some(why) = self.sim.instability() {
             return Err(format!("the DEM became unstable: {why:?}"));

@@ -392,6 +392,94 @@ pub unsafe extern "C" fn talus_cfd_set_loads(h: *mut TalusCfd, n_bodies: i32, lo
     })
 }
 
+/// Sets every body's forcing target (used by `talus_cfd_body_velocity` and
+/// `talus_cfd_update_forcing` until the next `talus_cfd_advance`) to the velocity and spin it
+/// would reach over `dt` under the fluid's load `loads` (6 values per body, as for
+/// `talus_cfd_set_loads`) and the DEM's last contact and gravity forces: the body equation
+/// iterated over the outer correctors of a step. `change` (may be null) gets the largest change
+/// of a target from the previous one [m/s].
+///
+/// # Safety
+/// `loads` must hold 6 `n_bodies` values; `change` must be null or point to a double.
+#[no_mangle]
+pub unsafe extern "C" fn talus_cfd_set_trial(
+    h: *mut TalusCfd,
+    n_bodies: i32,
+    loads: *const f64,
+    dt: f64,
+    change: *mut f64,
+) -> i32 {
+    guard(|| {
+        // SAFETY: the caller's handle and buffers
+        unsafe {
+            let h = handle_mut(h)?;
+            let loads = input(loads, 6 * count(n_bodies, "n_bodies")?, "loads")?;
+            let c = h.run.set_trial(loads, dt).map_err(bad)?;
+            if !change.is_null() {
+                *change = c;
+            }
+            Ok(())
+        }
+    })
+}
+
+/// Makes `talus_cfd_begin_step` project the bodies inflated by `delta` ≥ 0 [m]: spheres as of
+/// radius r + δ, mesh bodies scaled so that their nearest face moves out by δ (0, the default:
+/// the bodies as they are). For a forcing that blends a covered cell's velocity by λ, whose
+/// no-slip surface lies about 0.2 cells inside the body's (docs/cfd-coupling.md).
+///
+/// # Safety
+/// `h` must be a live handle.
+#[no_mangle]
+pub unsafe extern "C" fn talus_cfd_set_forcing_offset(h: *mut TalusCfd, delta: f64) -> i32 {
+    // SAFETY: the caller's handle
+    guard(|| unsafe { handle_mut(h) }?.run.set_forcing_offset(delta).map_err(bad))
+}
+
+/// Copies the scene's gravity (xyz, m/s²) into `g`: the acceleration the DEM applies to the
+/// bodies, and the one a solver's buoyancy −ρ_f V g uses.
+///
+/// # Safety
+/// `g` must hold 3 values.
+#[no_mangle]
+pub unsafe extern "C" fn talus_cfd_gravity(h: *const TalusCfd, g: *mut f64) -> i32 {
+    guard(|| {
+        // SAFETY: the caller's handle and buffer
+        unsafe {
+            let h = handle(h)?;
+            output(g, 3, "g")?.copy_from_slice(&h.run.sim().config().gravity.to_array());
+            Ok(())
+        }
+    })
+}
+
+/// Copies every body's forcing target, velocity and spin (xyz each), into the caller's arrays
+/// of 3 `n_bodies` values: the trial ones after `talus_cfd_set_trial`, else the bodies' own.
+///
+/// # Safety
+/// `vel` and `omega` must hold 3 `n_bodies` values.
+#[no_mangle]
+pub unsafe extern "C" fn talus_cfd_trial_states(
+    h: *const TalusCfd,
+    n_bodies: i32,
+    vel: *mut f64,
+    omega: *mut f64,
+) -> i32 {
+    guard(|| {
+        // SAFETY: the caller's handle and buffers
+        unsafe {
+            let h = handle(h)?;
+            let n = bodies(h, n_bodies)?;
+            let (v, w) = (output(vel, 3 * n, "vel")?, output(omega, 3 * n, "omega")?);
+            for (b, s) in h.run.trial_states().iter().enumerate() {
+                v[3 * b..3 * b + 3].copy_from_slice(&s[0].to_array());
+                w[3 * b..3 * b + 3].copy_from_slice(&s[1].to_array());
+            }
+            Ok(())
+        }
+    })
+}
+
 /// Advances the DEM over a flow step `dt` (a whole multiple of the scene's DEM step), the loads
 /// frozen.
 ///

@@ -578,3 +578,143 @@ fn the_body_velocity_field_and_the_forcing_update() {
     );
     unsafe { talus_cfd_destroy(h) };
 }
+
+/// The trial velocity of the body equation: with a load that cancels gravity the target is the
+/// body's own velocity; with none, v + g dt; a torque turns the spin by I⁻¹ T dt in the world
+/// frame (the cube's inertia is isotropic: T dt / I). `advance` clears the targets; the gravity
+/// is the scene's.
+#[test]
+fn the_trial_velocity_follows_the_load_and_advance_clears_it() {
+    let d = tmp("trial");
+    let path = scene(&d, "");
+    let h = create(&path);
+    assert!(!h.is_null(), "{}", last_error());
+    assert_eq!(set_mesh(h, &hex(8)), TALUS_CFD_OK);
+    let mut g = [0.0; 3];
+    assert_eq!(unsafe { talus_cfd_gravity(h, g.as_mut_ptr()) }, TALUS_CFD_OK);
+    assert_eq!(g, [0.0, -9.81, 0.0]);
+    let (mut vb, mut mb) = (0.0, 0.0);
+    assert_eq!(unsafe { talus_cfd_body_volumes(h, 1, &mut vb, &mut mb) }, TALUS_CFD_OK);
+    let dt = 2e-3;
+    let trial = |loads: [f64; 6]| {
+        let mut change = f64::NAN;
+        assert_eq!(
+            unsafe { talus_cfd_set_trial(h, 1, loads.as_ptr(), dt, &mut change) },
+            TALUS_CFD_OK,
+            "{}",
+            last_error()
+        );
+        let (mut v, mut w) = ([0.0; 3], [0.0; 3]);
+        assert_eq!(
+            unsafe { talus_cfd_trial_states(h, 1, v.as_mut_ptr(), w.as_mut_ptr()) },
+            TALUS_CFD_OK
+        );
+        (v, w, change)
+    };
+    // weight held: no change
+    let (v, w, _) = trial([0.0, 9.81 * mb, 0.0, 0.0, 0.0, 0.0]);
+    assert!(v.iter().chain(&w).all(|x| x.abs() < 1e-15), "{v:?} {w:?}");
+    // free: g dt
+    let (v, _, change) = trial([0.0; 6]);
+    assert!((v[1] + 9.81 * dt).abs() < 1e-15 && v[0] == 0.0 && v[2] == 0.0, "{v:?}");
+    assert!((change - 9.81 * dt).abs() < 1e-15, "{change}");
+    // a torque about z: I = m a² / 6 for a cube of side a = 0.01 (to the STL's float32 corners)
+    let i = mb * 0.01f64.powi(2) / 6.0;
+    let (_, w, _) = trial([0.0, 9.81 * mb, 0.0, 0.0, 0.0, 1e-6]);
+    assert!((w[2] - 1e-6 * dt / i).abs() < 1e-6 * w[2].abs(), "{w:?}");
+    assert!(w[0].abs() + w[1].abs() < 1e-12 * w[2].abs(), "{w:?}");
+    // the forcing aims at the trial velocity
+    assert_eq!(unsafe { talus_cfd_begin_step(h) }, TALUS_CFD_OK);
+    let n_cells = 8 * 8 * 8;
+    let mut ub = vec![0.0; 3 * n_cells];
+    let _ = trial([0.0; 6]);
+    assert_eq!(
+        unsafe { talus_cfd_body_velocity(h, n_cells as i32, ub.as_mut_ptr()) },
+        TALUS_CFD_OK
+    );
+    let mut lambda = vec![0.0; n_cells];
+    assert_eq!(
+        unsafe { talus_cfd_fill_lambda(h, n_cells as i32, lambda.as_mut_ptr()) },
+        TALUS_CFD_OK
+    );
+    let vol = 0.04f64.powi(3) / n_cells as f64;
+    let momentum: f64 = (0..n_cells).map(|c| ub[3 * c + 1] * vol).sum();
+    assert!(
+        (momentum - vb * -9.81 * dt).abs() < 1e-12 * vb * 9.81 * dt,
+        "{momentum:e}"
+    );
+    // advance clears it: the targets are the body's own velocity again
+    let hold = [0.0, 9.81 * mb, 0.0, 0.0, 0.0, 0.0];
+    assert_eq!(unsafe { talus_cfd_set_loads(h, 1, hold.as_ptr()) }, TALUS_CFD_OK);
+    assert_eq!(unsafe { talus_cfd_advance(h, dt) }, TALUS_CFD_OK);
+    let (mut v, mut w) = ([1.0; 3], [1.0; 3]);
+    assert_eq!(
+        unsafe { talus_cfd_trial_states(h, 1, v.as_mut_ptr(), w.as_mut_ptr()) },
+        TALUS_CFD_OK
+    );
+    assert!(v.iter().chain(&w).all(|x| x.abs() < 1e-15), "{v:?} {w:?}");
+    // bad arguments
+    let bad = [f64::NAN; 6];
+    assert_eq!(
+        unsafe { talus_cfd_set_trial(h, 1, bad.as_ptr(), dt, null_mut()) },
+        TALUS_CFD_BAD_ARGUMENT
+    );
+    assert_eq!(
+        unsafe { talus_cfd_set_trial(h, 2, hold.as_ptr(), dt, null_mut()) },
+        TALUS_CFD_BAD_ARGUMENT
+    );
+    assert_eq!(
+        unsafe { talus_cfd_set_trial(h, 1, hold.as_ptr(), -1.0, null_mut()) },
+        TALUS_CFD_BAD_ARGUMENT
+    );
+    assert_eq!(
+        unsafe { talus_cfd_gravity(null(), g.as_mut_ptr()) },
+        TALUS_CFD_BAD_ARGUMENT
+    );
+    unsafe { talus_cfd_destroy(h) };
+}
+
+/// The forcing offset: the cube (its faces all 5 mm from its centre) projected inflated by δ
+/// has Σ λ V = (a + 2δ)³; 0 puts it back; the bodies' volume stays the true one; a negative or
+/// non-finite offset is refused.
+#[test]
+fn the_forcing_offset_inflates_the_projected_bodies() {
+    let d = tmp("offset");
+    let path = scene(&d, "");
+    let h = create(&path);
+    assert!(!h.is_null(), "{}", last_error());
+    let m = hex(16);
+    let n_cells = 16 * 16 * 16;
+    assert_eq!(set_mesh(h, &m), TALUS_CFD_OK);
+    let sum = || {
+        assert_eq!(unsafe { talus_cfd_begin_step(h) }, TALUS_CFD_OK);
+        let mut lambda = vec![0.0; n_cells];
+        assert_eq!(
+            unsafe { talus_cfd_fill_lambda(h, n_cells as i32, lambda.as_mut_ptr()) },
+            TALUS_CFD_OK
+        );
+        lambda.iter().sum::<f64>() * m.volume
+    };
+    let (mut vb, mut mb) = (0.0, 0.0);
+    assert_eq!(unsafe { talus_cfd_body_volumes(h, 1, &mut vb, &mut mb) }, TALUS_CFD_OK);
+    let plain = sum();
+    assert!((plain - vb).abs() < 1e-12 * vb, "{plain} {vb}");
+    let delta = 4e-4;
+    assert_eq!(unsafe { talus_cfd_set_forcing_offset(h, delta) }, TALUS_CFD_OK);
+    let a = vb.cbrt();
+    let inflated = sum();
+    let want = (a + 2.0 * delta).powi(3);
+    assert!((inflated - want).abs() < 1e-9 * want, "{inflated} against {want}");
+    let (mut vb2, mut mb2) = (0.0, 0.0);
+    assert_eq!(
+        unsafe { talus_cfd_body_volumes(h, 1, &mut vb2, &mut mb2) },
+        TALUS_CFD_OK
+    );
+    assert_eq!((vb2, mb2), (vb, mb));
+    assert_eq!(unsafe { talus_cfd_set_forcing_offset(h, 0.0) }, TALUS_CFD_OK);
+    assert!((sum() - plain).abs() < 1e-15 * plain);
+    for bad in [-1e-4, f64::NAN, f64::INFINITY] {
+        assert_eq!(unsafe { talus_cfd_set_forcing_offset(h, bad) }, TALUS_CFD_BAD_ARGUMENT);
+    }
+    unsafe { talus_cfd_destroy(h) };
+}

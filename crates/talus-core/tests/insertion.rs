@@ -79,6 +79,10 @@ fn mass_flow_is_met_within_two_percent() {
     let cov: f64 = ts.iter().zip(&ms).map(|(t, m)| (t - mt) * (m - mm)).sum();
     let var: f64 = ts.iter().map(|t| (t - mt) * (t - mt)).sum();
     let slope = cov / var;
+    println!(
+        "mass flow {slope:.6} kg/s for {q} ({:+.3} %)",
+        100.0 * (slope / q - 1.0)
+    );
     assert!((slope / q - 1.0).abs() < 0.02, "flow {slope} kg/s for {q}");
     let r = s.stream_reports()[0];
     assert_eq!(r.blocked, 0);
@@ -144,6 +148,10 @@ fn inserted_sizes_follow_uniform_and_normal_distributions() {
     let n = d.len();
     assert!(n > 1500, "{n}");
     let stat = ks(d, |x| ((x - 0.002) / 0.001).clamp(0.0, 1.0));
+    println!(
+        "uniform diameters: n = {n}, D = {stat:.4}, 1 % critical {:.4}",
+        ks_critical(n)
+    );
     assert!(
         stat < ks_critical(n),
         "uniform: D = {stat}, critical {}",
@@ -156,6 +164,10 @@ fn inserted_sizes_follow_uniform_and_normal_distributions() {
     // the normal truncated at ±3 std
     let (lo, hi) = (phi(-3.0), phi(3.0));
     let stat = ks(d, |x| ((phi((x - mean) / std) - lo) / (hi - lo)).clamp(0.0, 1.0));
+    println!(
+        "normal diameters: n = {n}, D = {stat:.4}, 1 % critical {:.4}",
+        ks_critical(n)
+    );
     assert!(stat < ks_critical(n), "normal: D = {stat}, critical {}", ks_critical(n));
 }
 

@@ -93,6 +93,11 @@ fn a_pack_of_scaled_icosahedra_follows_the_uniform_distribution_with_exact_mass_
     let f = factors(&s);
     assert_eq!(f.len(), 2000);
     let d = ks(f.clone(), |x| ((x - lo) / (hi - lo)).clamp(0.0, 1.0));
+    println!(
+        "uniform scales: n = {}, D = {d:.4}, 1 % critical {:.4}",
+        f.len(),
+        ks_critical(f.len())
+    );
     assert!(d < ks_critical(f.len()), "D = {d}, critical {}", ks_critical(f.len()));
     // one shape per class, the same name; each particle's mass and inertia are its class's
     assert!(s.shapes().len() <= 2 + SCALE_CLASSES, "{}", s.shapes().len());
@@ -226,6 +231,12 @@ fn a_stream_of_scaled_shapes_meets_its_mass_flow_follows_the_lognormal_and_resto
     let d = ks(f.clone(), |x| {
         ((phi(x.ln() / 0.15) - plo) / (phi_hi - plo)).clamp(0.0, 1.0)
     });
+    println!(
+        "lognormal scales (mass-flow stream): n = {}, D = {d:.4}, 1 % critical {:.4}; mass flow {:+.3} %",
+        f.len(),
+        ks_critical(f.len()),
+        100.0 * (inserted / (0.3 * a.time()) - 1.0)
+    );
     assert!(d < ks_critical(f.len()), "D = {d}, critical {}", ks_critical(f.len()));
     // halfway restore on two threads: the same particles, classes and all
     let mut c = stream(1);

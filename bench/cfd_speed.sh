@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# The coupled solver's cost against Debian's stock pimpleFoam on the same mesh, schemes,
+# solvers, correctors and time steps: ten Cate's E4 box at N cells per diameter, both started
+# from the same flow (the coupled run's fields at t = START, the sphere's wake developed; the
+# stock solver has no sphere), STEPS steps each, one processor, alternating REPEAT times; prints
+# the seconds per step of each (fastest run) and their ratio, and the coupling's share of the
+# coupled step (lambda, forcing, loads, DEM) from the solver's summary.
+# Needs coupling/openfoam/install.sh and a finished examples/cfd/tenCateE4/Allrun N ... run
+# (its directory as RUN, with fields written at START).
+# Usage: bench/cfd_speed.sh RUN [START=0.4] [STEPS=20] [REPEAT=2]
+set -euo pipefail
+run=$(cd "$1" && pwd)
+start=${2:-0.4}
+steps=${3:-20}
+repeat=${4:-2}
+here=$(cd "$(dirname "$0")" && pwd)
+# shellcheck disable=SC1091
+. "$here/../coupling/openfoam/env.sh"
+work=$(mktemp -d)
+if [ ! -d "$run/$start" ]; then
+  (cd "$run" && reconstructPar -time "$start" > "$work/log.reconstruct" 2>&1)
+fi
+dt=$(awk '/deltaT/ {for (i = 1; i <= NF; i++) if ($i == "deltaT") {gsub(";", "", $(i+1)); print $(i+1)}}' "$run/system/controlDict")
+end=$(python3 -c "print($start + $steps * $dt)")
+for s in coupled stock; do
+  mkdir -p "$work/$s"
+  cp -r "$run/constant" "$run/system" "$work/$s/"
+  rm -rf "$work/$s/constant/polyMesh" && cp -r "$run/constant/polyMesh" "$work/$s/constant/"
+  mkdir -p "$work/$s/$start" && cp "$run/$start/U" "$run/$start/p" "$work/$s/$start/"
+  sed -i "s/startTime 0;/startTime $start;/; s/endTime [0-9.e-]*;/endTime $end;/; s/writeInterval [0-9.e-]*;/writeInterval 100;/" \
+    "$work/$s/system/controlDict"
+done
+# the stock case: pimpleFoam, laminar, the same fluid
+sed -i "s/application pimpleTalusFoam;/application pimpleFoam;/" "$work/stock/system/controlDict"
+cat > "$work/stock/constant/turbulenceProperties" <<D
+FoamFile { version 2.0; format ascii; class dictionary; object turbulenceProperties; }
+simulationType laminar;
+D
+# the coupled case starts where the sphere was at START
+python3 - "$run/postProcessing/talus/bodies.dat" "$start" "$work/coupled/constant/ball.csv" <<'PY'
+import sys
+rows = [l.split() for l in open(sys.argv[1]) if l.strip() and not l.startswith("#")]
+t = float(sys.argv[2])
+r = min(rows, key=lambda r: abs(float(r[0]) - t))
+open(sys.argv[3], "w").write("id,x,y,z,vx,vy,vz\n1," + ",".join(r[2:8]) + "\n")
+PY
+best() { sort -g | head -1; }
+coupled=(); stock=()
+for k in $(seq "$repeat"); do
+  for s in coupled stock; do
+    app=$([ $s = coupled ] && echo pimpleTalusFoam || echo pimpleFoam)
+    (cd "$work/$s" && rm -rf postProcessing && "$app" > log.$k 2>&1) || { tail -20 "$work/$s/log.$k"; exit 1; }
+    t=$(grep "ExecutionTime" "$work/$s/log.$k" | tail -1 | awk '{print $3}')
+    first=$(grep "ExecutionTime" "$work/$s/log.$k" | head -1 | awk '{print $3}')
+    per=$(python3 -c "print(($t - $first) / ($steps - 1))")
+    if [ $s = coupled ]; then coupled+=("$per"); else stock+=("$per"); fi
+  done
+done
+c=$(printf '%s\n' "${coupled[@]}" | best)
+s=$(printf '%s\n' "${stock[@]}" | best)
+echo "$(grep -ao 'nCells:[0-9]*' "$work/coupled/constant/polyMesh/owner" | head -1)"
+echo "pimpleTalusFoam ${c} s/step, pimpleFoam ${s} s/step (fastest of $repeat, steps 2-$steps), ratio $(python3 -c "print(f'{$c / $s:.3f}')")"
+grep "of which the coupling" "$work/coupled/log.$repeat" | sed 's/^/coupled summary: /'

@@ -1,0 +1,457 @@
+/*---------------------------------------------------------------------------*\
+    pimpleTalusFoam: incompressible laminar flow (PIMPLE) with Talus bodies
+    immersed in it through their exact solid fraction lambda, the bodies
+    moved by Talus's DEM under the fluid's force and torque.
+
+    Part of Talus's OpenFOAM coupling (coupling/openfoam). Licence:
+    GPL-3.0-or-later, as OpenFOAM, which it links. Written for Talus against
+    OpenFOAM's libraries; the method is described in docs/cfd-coupling.md.
+
+    One time step:
+      1. Talus gives lambda and the solid centroid of every (cell, body) pair
+         at the bodies' pose (the bodies inflated by forcingOffset cells, 0.2
+         by default); M0 = sum lambda U V per body (and its moment), the
+         momentum of the fluid inside each body at the start.
+      2. Outer correctors: the momentum predictor with the forcing implicit,
+         chi (u_b - U) with chi = A_s lambda/(1 - lambda), A_s the diagonal
+         of the spatial operator and u_b the bodies' rigid velocity at their
+         trial velocity (lambda-weighted where bodies share a cell), so that a
+         covered cell's velocity becomes the blend lambda u_b + (1 - lambda) U~
+         of the bodies' motion and of what its neighbours give it, however its
+         neighbours are forced too; the forcing it took, f = chi (u_b - U),
+         then enters the pressure correction explicitly, in the flux
+         (rA f)_f . S_f and in U = HbyA - rA grad p + rA f, with the fluid's
+         own diagonal (no contrast across the bodies' surfaces).
+      3. The body equation of Kempe & Froehlich (2012) from the loads:
+         F = rho_f (-sum f V + (M - M0)/dt) - rho_f V_b g, and the same form
+         for the torque; the trial velocity of the next corrector follows
+         from F, the DEM's last contact and gravity forces and the body's
+         mass and inertia (talus_cfd_set_trial).
+      4. The DEM advances over dt with F frozen (its own sub-steps and
+         contacts); on several processors each holds the whole DEM, the
+         loads are summed over processors and the replicated states are
+         compared through Talus's checksum.
+
+    Case: the usual p and U, constant/transportProperties with nu and rho,
+    constant/talus.toml the Talus scene of the bodies (its gravity is the
+    buoyancy's), system/fvSolution PIMPLE as for pimpleFoam (the momentum
+    predictor always runs; forcingOffset, forcingStrength and ddtCorr
+    optional: 0.2, 1, yes). Writes lambda
+    and f with the fields and postProcessing/talus/bodies.dat (one line per
+    body and step: t id x y z vx vy vz wx wy wz Fx Fy Fz Tx Ty Tz).
+\*---------------------------------------------------------------------------*/
+
+#include "fvCFD.H"
+#include "pimpleControl.H"
+#include "fvOptions.H"
+#include "OFstream.H"
+#include "talus_cfd.h"
+
+#include <chrono>
+#include <cstdint>
+#include <vector>
+
+// Seconds spent in the coupling's parts: lambda, forcing, loads, DEM.
+struct CouplingTimes
+{
+    double lambda = 0, forcing = 0, loads = 0, dem = 0;
+};
+
+static double since(std::chrono::steady_clock::time_point t0)
+{
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Stops with Talus's last error message.
+static void check(int32_t status, const char* what)
+{
+    if (status != TALUS_CFD_OK)
+    {
+        char msg[4096];
+        talus_cfd_last_error(msg, sizeof msg);
+        FatalErrorInFunction << what << ": " << msg << exit(FatalError);
+    }
+}
+
+// Sums a per-body list over the processors.
+static void sumOverProcessors(std::vector<double>& v)
+{
+    List<scalar> l(label(v.size()));
+    forAll(l, i)
+    {
+        l[i] = v[i];
+    }
+    reduce(l, sumOp<List<scalar>>());
+    forAll(l, i)
+    {
+        v[i] = l[i];
+    }
+}
+
+// The mesh as OpenFOAM holds it, given to Talus.
+static void giveMesh(TalusCfd* h, const fvMesh& mesh)
+{
+    const pointField& points = mesh.points();
+    const faceList& faces = mesh.faces();
+    List<int32_t> offsets(faces.size() + 1);
+    DynamicList<int32_t> facePoints;
+    offsets[0] = 0;
+    forAll(faces, facei)
+    {
+        for (const label p : faces[facei])
+        {
+            facePoints.append(p);
+        }
+        offsets[facei + 1] = facePoints.size();
+    }
+    check
+    (
+        talus_cfd_set_mesh
+        (
+            h,
+            points.size(),
+            reinterpret_cast<const double*>(points.cdata()),
+            faces.size(),
+            offsets.cdata(),
+            facePoints.cdata(),
+            mesh.faceOwner().cdata(),
+            mesh.faceNeighbour().size(),
+            mesh.faceNeighbour().cdata()
+        ),
+        "talus_cfd_set_mesh"
+    );
+}
+
+// Per body, sum lambda_b q V and its moment for a cell field q, over all processors.
+static std::vector<double> bodyIntegrals(TalusCfd* h, const volVectorField& q, label nBodies)
+{
+    std::vector<double> out(6*nBodies, 0.0);
+    check
+    (
+        talus_cfd_partial_loads
+        (
+            h, q.mesh().nCells(),
+            reinterpret_cast<const double*>(q.primitiveField().cdata()),
+            nBodies, out.data()
+        ),
+        "talus_cfd_partial_loads"
+    );
+    sumOverProcessors(out);
+    return out;
+}
+
+int main(int argc, char* argv[])
+{
+    argList::addNote
+    (
+        "Incompressible laminar flow with Talus bodies immersed through their solid fraction"
+    );
+    #include "setRootCaseLists.H"
+    #include "createTime.H"
+    #include "createMesh.H"
+
+    pimpleControl pimple(mesh);
+
+    IOdictionary transportProperties
+    (
+        IOobject
+        (
+            "transportProperties", runTime.constant(), mesh,
+            IOobject::MUST_READ_IF_MODIFIED, IOobject::NO_WRITE
+        )
+    );
+    const dimensionedScalar nu("nu", dimViscosity, transportProperties);
+    const dimensionedScalar rhoF("rho", dimDensity, transportProperties);
+
+    Info<< "Reading p and U" << endl;
+    volScalarField p
+    (
+        IOobject("p", runTime.timeName(), mesh, IOobject::MUST_READ, IOobject::AUTO_WRITE),
+        mesh
+    );
+    volVectorField U
+    (
+        IOobject("U", runTime.timeName(), mesh, IOobject::MUST_READ, IOobject::AUTO_WRITE),
+        mesh
+    );
+    #include "createPhi.H"
+    label pRefCell = 0;
+    scalar pRefValue = 0.0;
+    setRefCell(p, pimple.dict(), pRefCell, pRefValue);
+    mesh.setFluxRequired(p.name());
+    #include "createFvOptions.H"
+    #include "initContinuityErrs.H"
+
+    // the forcing (force per unit mass the bodies put on the fluid) and lambda
+    volVectorField f
+    (
+        IOobject("f", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::AUTO_WRITE),
+        mesh,
+        dimensionedVector(dimAcceleration, Zero)
+    );
+    volScalarField lambda
+    (
+        IOobject("lambda", runTime.timeName(), mesh, IOobject::NO_READ, IOobject::AUTO_WRITE),
+        mesh,
+        dimensionedScalar(dimless, Zero)
+    );
+
+    // the Talus run: constant/talus.toml of the (undecomposed) case
+    if (talus_cfd_abi_version() != TALUS_CFD_ABI_VERSION)
+    {
+        FatalErrorInFunction << "libtalus_cfd implements another interface version"
+            << exit(FatalError);
+    }
+    const fileName scene = runTime.globalPath()/"constant"/"talus.toml";
+    TalusCfd* h = talus_cfd_create(scene.c_str());
+    if (!h)
+    {
+        check(TALUS_CFD_ERROR, "talus_cfd_create");
+    }
+    giveMesh(h, mesh);
+    const label nBodies = talus_cfd_body_count(h);
+    std::vector<double> volume(nBodies), mass(nBodies);
+    check(talus_cfd_body_volumes(h, nBodies, volume.data(), mass.data()), "talus_cfd_body_volumes");
+    double g[3];
+    check(talus_cfd_gravity(h, g), "talus_cfd_gravity");
+    const scalar alpha = pimple.dict().lookupOrDefault<scalar>("forcingStrength", 1.0);
+    const bool ddtCorr = pimple.dict().lookupOrDefault<bool>("ddtCorr", true);
+    // the bodies are projected inflated by this many cells (the size of the smallest cell):
+    // the blend's no-slip surface lies about 0.2 cells inside the true one
+    // (docs/cfd-coupling.md: calibrated on Zick & Homsy's array at 12 and 20 cells per
+    // diameter, where it gives K to 0.1 %)
+    const scalar offsetCells = pimple.dict().lookupOrDefault<scalar>("forcingOffset", 0.2);
+    const scalar hMin = Foam::cbrt(gMin(mesh.V().field()));
+    check(talus_cfd_set_forcing_offset(h, offsetCells*hMin), "talus_cfd_set_forcing_offset");
+    Info<< "pimpleTalusFoam: " << nBodies << " bodies from " << scene
+        << ", rho = " << rhoF.value() << ", nu = " << nu.value()
+        << ", forcing strength " << alpha << ", offset " << offsetCells << " cells ("
+        << offsetCells*hMin << " m)" << endl;
+
+    autoPtr<OFstream> bodiesOut;
+    if (Pstream::master())
+    {
+        const fileName dir = runTime.globalPath()/"postProcessing"/"talus";
+        mkDir(dir);
+        bodiesOut.reset(new OFstream(dir/"bodies.dat"));
+        bodiesOut() << "# t id x y z vx vy vz wx wy wz Fx Fy Fz Tx Ty Tz" << nl;
+        bodiesOut().precision(12);
+    }
+    std::vector<double> loads(6*nBodies, 0.0);
+    CouplingTimes times;
+    label steps = 0;
+    const auto runStart = std::chrono::steady_clock::now();
+    volVectorField uBody(IOobject("uBody", mesh), mesh, dimensionedVector(dimVelocity, Zero));
+    volVectorField uTarget(IOobject("uTarget", mesh), mesh, dimensionedVector(dimVelocity, Zero));
+    volScalarField chi(IOobject("chi", mesh), mesh, dimensionedScalar(inv(dimTime), Zero));
+    // a cell inside a body follows it to this share (chi = A lambda / (1 - lambda) stays finite)
+    const scalar lambdaMax = 1 - 1e-6;
+
+    Info<< "\nStarting time loop\n" << endl;
+    while (runTime.run())
+    {
+        #include "CourantNo.H"
+        ++runTime;
+        const scalar dt = runTime.deltaTValue();
+        Info<< "Time = " << runTime.timeName() << nl << endl;
+
+        // 1. lambda where the bodies are; the fluid's momentum inside them
+        auto t0 = std::chrono::steady_clock::now();
+        check(talus_cfd_begin_step(h), "talus_cfd_begin_step");
+        check
+        (
+            talus_cfd_fill_lambda(h, mesh.nCells(), lambda.primitiveFieldRef().data()),
+            "talus_cfd_fill_lambda"
+        );
+        lambda.correctBoundaryConditions();
+        const std::vector<double> m0 = bodyIntegrals(h, U, nBodies);
+        times.lambda += since(t0);
+
+        while (pimple.loop())
+        {
+            // the momentum equation of the fluid
+            tmp<fvVectorMatrix> tUEqn
+            (
+                fvm::ddt(U) + fvm::div(phi, U)
+              - fvm::laplacian(nu, U) - fvc::div(nu*dev2(T(fvc::grad(U))))
+             ==
+                fvOptions(U)
+            );
+            fvVectorMatrix& UEqn = tUEqn.ref();
+            UEqn.relax();
+
+            // 2. the forcing, implicit: chi (u_b - U) with chi = A_s lambda/(1 - lambda), A_s
+            // the diagonal of the spatial operator, so that at steady state a covered cell's
+            // velocity is the lambda-weighted blend lambda u_b + (1 - lambda) U~ of the bodies'
+            // motion and of what its neighbours give it; a cell inside a body (lambda 1) moves
+            // with it to 1e-6
+            t0 = std::chrono::steady_clock::now();
+            check
+            (
+                talus_cfd_body_velocity
+                (
+                    h, mesh.nCells(),
+                    reinterpret_cast<double*>(uBody.primitiveFieldRef().data())
+                ),
+                "talus_cfd_body_velocity"
+            );
+            {
+                // the diagonal of the fluid's spatial operator alone (convection, diffusion):
+                // the blend then does not depend on the time step
+                const scalarField a
+                (
+                    (fvm::div(phi, U) - fvm::laplacian(nu, U))().A()().primitiveField()
+                );
+                scalarField& c = chi.primitiveFieldRef();
+                vectorField& ub = uTarget.primitiveFieldRef();
+                forAll(c, i)
+                {
+                    const scalar l = lambda[i];
+                    c[i] = l > 0 ? alpha*a[i]*l/(1 - min(l, lambdaMax)) : 0;
+                    ub[i] = l > 0 ? uBody[i]/l : vector::zero;
+                }
+                chi.correctBoundaryConditions();
+                uTarget.correctBoundaryConditions();
+            }
+            fvOptions.constrain(UEqn);
+            {
+                // the predictor with the forcing implicit, which gives each covered cell the
+                // blend however its neighbours are forced too; then the forcing it took,
+                // f = chi (u_b - U), explicit in the pressure correction (which keeps the
+                // fluid's own diagonal: no contrast across the bodies' surfaces)
+                fvVectorMatrix forced(UEqn + fvm::Sp(chi, U) - chi*uTarget);
+                times.forcing += since(t0);
+                solve(forced == -fvc::grad(p));
+                fvOptions.correct(U);
+                f = chi*(uTarget - U);
+                f.correctBoundaryConditions();
+            }
+
+            while (pimple.correct())
+            {
+                const volScalarField rAU(1.0/UEqn.A());
+                volVectorField HbyA(constrainHbyA(rAU*UEqn.H(), U, p));
+                surfaceScalarField phiHbyA("phiHbyA", fvc::flux(HbyA) + fvc::flux(rAU*f));
+                if (ddtCorr)
+                {
+                    phiHbyA += fvc::interpolate(rAU)*fvc::ddtCorr(U, phi);
+                }
+                if (p.needReference())
+                {
+                    adjustPhi(phiHbyA, U, p);
+                }
+                constrainPressure(p, U, phiHbyA, rAU);
+                while (pimple.correctNonOrthogonal())
+                {
+                    fvScalarMatrix pEqn(fvm::laplacian(rAU, p) == fvc::div(phiHbyA));
+                    pEqn.setReference(pRefCell, pRefValue);
+                    pEqn.solve(mesh.solver(p.select(pimple.finalInnerIter())));
+                    if (pimple.finalNonOrthogonalIter())
+                    {
+                        phi = phiHbyA - pEqn.flux();
+                    }
+                }
+                #include "continuityErrs.H"
+                p.relax();
+                U = HbyA - rAU*fvc::grad(p) + rAU*f;
+                U.correctBoundaryConditions();
+                fvOptions.correct(U);
+            }
+            t0 = std::chrono::steady_clock::now();
+
+            // 3. the loads (the forcing per unit solid volume is f / lambda) and the trial
+            // velocity of the body equation
+            volVectorField fPerSolid
+            (
+                IOobject("fPerSolid", mesh), f/max(lambda, dimensionedScalar("small", dimless, SMALL))
+            );
+            const std::vector<double> pf = bodyIntegrals(h, fPerSolid, nBodies);
+            const std::vector<double> m = bodyIntegrals(h, U, nBodies);
+            for (label b = 0; b < nBodies; ++b)
+            {
+                for (int k = 0; k < 6; ++k)
+                {
+                    const label i = 6*b + k;
+                    loads[i] = rhoF.value()*(-pf[i] + (m[i] - m0[i])/dt);
+                }
+                for (int k = 0; k < 3; ++k)
+                {
+                    loads[6*b + k] -= rhoF.value()*volume[b]*g[k];
+                }
+            }
+            double change = 0;
+            check(talus_cfd_set_trial(h, nBodies, loads.data(), dt, &change), "talus_cfd_set_trial");
+            times.loads += since(t0);
+            Info<< "pimpleTalusFoam: trial velocity change " << change << endl;
+        }
+
+        // 4. the DEM over the step, the loads frozen
+        t0 = std::chrono::steady_clock::now();
+        check(talus_cfd_set_loads(h, nBodies, loads.data()), "talus_cfd_set_loads");
+        check(talus_cfd_advance(h, dt), "talus_cfd_advance");
+        times.dem += since(t0);
+        ++steps;
+        const uint64_t sum = talus_cfd_checksum(h);
+        const scalar hi = scalar(sum >> 32), lo = scalar(sum & 0xffffffffu);
+        if
+        (
+            returnReduce(hi, maxOp<scalar>()) != returnReduce(hi, minOp<scalar>())
+         || returnReduce(lo, maxOp<scalar>()) != returnReduce(lo, minOp<scalar>())
+        )
+        {
+            FatalErrorInFunction << "the processors' copies of the DEM differ at t = "
+                << runTime.timeName() << exit(FatalError);
+        }
+
+        std::vector<int64_t> ids(nBodies);
+        std::vector<double> x(3*nBodies), v(3*nBodies), w(3*nBodies);
+        check
+        (
+            talus_cfd_body_states(h, nBodies, ids.data(), x.data(), v.data(), w.data()),
+            "talus_cfd_body_states"
+        );
+        if (bodiesOut.valid())
+        {
+            for (label b = 0; b < nBodies; ++b)
+            {
+                OFstream& os = bodiesOut();
+                os << runTime.value() << ' ' << label(ids[b]);
+                for (const std::vector<double>* q : {&x, &v, &w})
+                {
+                    for (int k = 0; k < 3; ++k)
+                    {
+                        os << ' ' << (*q)[3*b + k];
+                    }
+                }
+                for (int k = 0; k < 6; ++k)
+                {
+                    os << ' ' << loads[6*b + k];
+                }
+                os << nl;
+            }
+            bodiesOut().flush();
+        }
+        if (nBodies > 0)
+        {
+            Info<< "pimpleTalusFoam: body " << label(ids[0]) << " at (" << x[0] << ' ' << x[1]
+                << ' ' << x[2] << ") velocity (" << v[0] << ' ' << v[1] << ' ' << v[2]
+                << ") fluid force (" << loads[0] << ' ' << loads[1] << ' ' << loads[2] << ")"
+                << endl;
+        }
+
+        Info<< "pimpleTalusFoam: mean velocity "
+            << gSum(U.primitiveField()*mesh.V().field())/gSum(mesh.V().field()) << endl;
+        runTime.write();
+        runTime.printExecutionTime(Info);
+    }
+
+    const double total = since(runStart);
+    Info<< "pimpleTalusFoam: " << steps << " steps in " << total << " s; per step "
+        << total/max(steps, label(1)) << " s, of which the coupling's: lambda "
+        << times.lambda/max(steps, label(1)) << " s, forcing " << times.forcing/max(steps, label(1))
+        << " s, loads " << times.loads/max(steps, label(1)) << " s, DEM "
+        << times.dem/max(steps, label(1)) << " s (this processor)" << endl;
+    talus_cfd_destroy(h);
+    Info<< "End\n" << endl;
+    return 0;
+}

@@ -17,7 +17,10 @@ here=$(cd "$(dirname "$0")" && pwd)
 # shellcheck disable=SC1091
 . "$here/../coupling/openfoam/env.sh"
 work=$(mktemp -d)
-if [ ! -d "$run/$start" ]; then
+# the written time nearest START (in the run or its processor0)
+where=$run; [ -d "$run/processor0" ] && where=$run/processor0
+start=$(ls "$where" | python3 -c "import sys; t = [x for x in sys.stdin.read().split() if x.replace('.', '', 1).isdigit() and float(x) > 0]; print(min(t, key=lambda x: abs(float(x) - $start)))")
+if [ ! -f "$run/$start/U" ]; then
   (cd "$run" && reconstructPar -time "$start" > "$work/log.reconstruct" 2>&1)
 fi
 dt=$(awk '/deltaT/ {for (i = 1; i <= NF; i++) if ($i == "deltaT") {gsub(";", "", $(i+1)); print $(i+1)}}' "$run/system/controlDict")
@@ -32,6 +35,7 @@ for s in coupled stock; do
 done
 # the stock case: pimpleFoam, laminar, the same fluid
 sed -i "s/application pimpleTalusFoam;/application pimpleFoam;/" "$work/stock/system/controlDict"
+sed -i "s/div((nu\*dev2(T(grad(U)))))/div((nuEff*dev2(T(grad(U)))))/" "$work/stock/system/fvSchemes"
 cat > "$work/stock/constant/turbulenceProperties" <<D
 FoamFile { version 2.0; format ascii; class dictionary; object turbulenceProperties; }
 simulationType laminar;

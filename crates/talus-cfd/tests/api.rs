@@ -718,3 +718,46 @@ fn the_forcing_offset_inflates_the_projected_bodies() {
     }
     unsafe { talus_cfd_destroy(h) };
 }
+
+/// Cost of λ through the interface (a benchmark, not a timed test): one sphere of 8 cells'
+/// diameter (its 1280-face polytope) on a 63³ hex mesh (250 047 cells), `talus_cfd_begin_step`
+/// then `talus_cfd_fill_lambda`, the fastest of 20 calls.
+#[test]
+#[ignore = "benchmark: cargo test --release -p talus-cfd --test api lambda_cost -- --ignored --nocapture"]
+fn lambda_cost() {
+    let d = tmp("lambda-cost");
+    let path = scene(&d, "");
+    let h_cell = 0.04 / 63.0;
+    std::fs::write(d.join("ball.csv"), "id,x,y,z\n1,0.0201,0.0199,0.0202\n").unwrap();
+    let text = std::fs::read_to_string(&path).unwrap().replace(
+        "[particles.body]\nkind = \"file\"\nfile = \"body.csv\"\nshape = \"cube\"",
+        &format!(
+            "[shapes.ball]\nkind = \"sphere\"\ndiameter = {}\n[particles.body]\nkind = \"file\"\nfile = \"ball.csv\"\nshape = \"ball\"",
+            8.0 * h_cell
+        ),
+    );
+    std::fs::write(&path, text).unwrap();
+    let h = create(&path);
+    assert!(!h.is_null(), "{}", last_error());
+    let m = hex(63);
+    let n_cells = 63 * 63 * 63;
+    assert_eq!(set_mesh(h, &m), TALUS_CFD_OK);
+    let mut lambda = vec![0.0; n_cells];
+    let mut best = f64::INFINITY;
+    for _ in 0..20 {
+        let t = std::time::Instant::now();
+        assert_eq!(unsafe { talus_cfd_begin_step(h) }, TALUS_CFD_OK);
+        assert_eq!(
+            unsafe { talus_cfd_fill_lambda(h, n_cells as i32, lambda.as_mut_ptr()) },
+            TALUS_CFD_OK
+        );
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    let covered = lambda.iter().filter(|&&l| l > 0.0).count();
+    let cut = lambda.iter().filter(|&&l| l > 0.0 && l < 1.0).count();
+    println!(
+        "{n_cells} cells, {covered} covered ({cut} cut): {:.2} ms per begin_step + fill_lambda",
+        best * 1e3
+    );
+    unsafe { talus_cfd_destroy(h) };
+}

@@ -31,6 +31,16 @@ pub struct PolyMesh {
     /// Face centres (mean of the face's points) and cell centres (mean of the face centres).
     face_centre: Vec<Vec3>,
     cell_centre: Vec<Vec3>,
+    /// Each cell's volume and volume centroid (from its tetrahedra), and the largest distance
+    /// from its centre to one of its points.
+    cell_volume: Vec<Real>,
+    cell_centroid: Vec<Vec3>,
+    cell_reach: Vec<Real>,
+    /// The outward face planes (n, n·x) of each convex cell with planar faces,
+    /// `planes[plane_start[c]..plane_start[c + 1]]` (empty for other cells): such a cell is
+    /// clipped whole, not tetrahedron by tetrahedron.
+    plane_start: Vec<u32>,
+    planes: Vec<(Vec3, Real)>,
 }
 
 /// The solid a body leaves in one cell.
@@ -86,7 +96,7 @@ impl PolyMesh {
             .iter()
             .map(|fs| fs.iter().map(|&(f, _)| face_centre[f as usize]).sum::<Vec3>() / fs.len().max(1) as Real)
             .collect();
-        Ok(PolyMesh {
+        let mut m = PolyMesh {
             points,
             faces,
             owner,
@@ -94,7 +104,73 @@ impl PolyMesh {
             cell_faces,
             face_centre,
             cell_centre,
-        })
+            cell_volume: Vec::new(),
+            cell_centroid: Vec::new(),
+            cell_reach: Vec::new(),
+            plane_start: vec![0],
+            planes: Vec::new(),
+        };
+        for c in 0..n_cells {
+            let (mut v, mut moment) = (0.0, Vec3::ZERO);
+            m.tets(c, |a, b, p, q| {
+                let t = tet_volume(a, b, p, q);
+                v += t;
+                moment += t * 0.25 * (a + b + p + q);
+            });
+            m.cell_volume.push(v);
+            m.cell_centroid
+                .push(if v != 0.0 { moment / v } else { m.cell_centre[c] });
+            let reach = m
+                .cell_points(c)
+                .map(|x| x.distance(m.cell_centre[c]))
+                .fold(0.0, Real::max);
+            m.cell_reach.push(reach);
+            let planes = m.convex_planes(c, reach);
+            m.planes.extend(planes);
+            m.plane_start.push(m.planes.len() as u32);
+        }
+        Ok(m)
+    }
+
+    /// The points of cell `c`'s faces (repeated where faces share them).
+    fn cell_points(&self, c: usize) -> impl Iterator<Item = Vec3> + '_ {
+        self.cell_faces[c]
+            .iter()
+            .flat_map(move |&(f, _)| self.faces[f as usize].iter().map(move |&p| self.points[p as usize]))
+    }
+
+    /// The outward planes of cell `c` when its faces are planar and the cell convex (to 1e-10
+    /// of its reach); empty otherwise.
+    fn convex_planes(&self, c: usize, reach: Real) -> Vec<(Vec3, Real)> {
+        let tol = 1e-10 * reach;
+        let mut out = Vec::with_capacity(self.cell_faces[c].len());
+        for &(f, owned) in &self.cell_faces[c] {
+            let loop_ = &self.faces[f as usize];
+            let b = self.face_centre[f as usize];
+            // Newell's normal: out of the owner
+            let mut n = Vec3::ZERO;
+            for k in 0..loop_.len() {
+                let (p, q) = (
+                    self.points[loop_[k] as usize],
+                    self.points[loop_[(k + 1) % loop_.len()] as usize],
+                );
+                n += (p - b).cross(q - b);
+            }
+            let len = n.length();
+            if len.is_nan() || len <= 0.0 {
+                return Vec::new();
+            }
+            let n = if owned { n / len } else { -n / len };
+            let d = n.dot(b);
+            if loop_.iter().any(|&p| (n.dot(self.points[p as usize]) - d).abs() > tol) {
+                return Vec::new();
+            }
+            out.push((n, d));
+        }
+        if self.cell_points(c).any(|x| out.iter().any(|(n, d)| n.dot(x) - d > tol)) {
+            return Vec::new();
+        }
+        out
     }
 
     /// Number of cells.
@@ -155,55 +231,46 @@ impl PolyMesh {
         let inv = q.inverse();
         let centre = q * body.centre + t;
         let r = body.bounding_radius;
+        // the body's inscribed sphere about its centre: what lies within it is solid
+        let r_in = body
+            .faces
+            .iter()
+            .map(|f| f.offset - f.normal.dot(body.centre))
+            .fold(Real::INFINITY, Real::min)
+            .max(0.0)
+            * (1.0 - 1e-12);
         let mut out = Vec::new();
         for cell in cells {
-            if cell as usize >= self.n_cells() {
+            let c = cell as usize;
+            if c >= self.n_cells() {
                 return Err(format!("cell {cell} is beyond the mesh's {} cells", self.n_cells()));
             }
-            let (mut cell_volume, mut solid, mut moment) = (0.0, 0.0, Vec3::ZERO);
-            self.tets(cell as usize, |a, b, p, qv| {
-                let v = tet_volume(a, b, p, qv);
-                cell_volume += v;
-                // the tetrahedron's bounding sphere against the body's
-                let m = 0.25 * (a + b + p + qv);
-                let rt = [a, b, p, qv].iter().map(|x| x.distance(m)).fold(0.0, Real::max);
-                if m.distance(centre) > r + rt || v == 0.0 {
-                    return;
-                }
-                let corners = [a, b, p, qv].map(|x| inv * (x - t));
-                // wholly inside the body (every corner behind every face): all of it is solid
-                if corners
-                    .iter()
-                    .all(|x| body.faces.iter().all(|f| f.normal.dot(*x) <= f.offset))
-                {
-                    solid += v;
-                    moment += v * m;
-                    return;
-                }
-                // wholly in front of one face: none of it is
-                if body
-                    .faces
-                    .iter()
-                    .any(|f| corners.iter().all(|x| f.normal.dot(*x) > f.offset))
-                {
-                    return;
-                }
-                // the tetrahedron's four planes, outward, in the body's frame
-                let planes = [[0, 2, 1, 3], [0, 1, 3, 2], [0, 3, 2, 1], [1, 2, 3, 0]].map(|[i, j, k, o]| {
-                    let n = (corners[j] - corners[i]).cross(corners[k] - corners[i]);
-                    // outward: away from the opposite corner
-                    let n = if n.dot(corners[o] - corners[i]) > 0.0 { -n } else { n };
-                    (n, n.dot(corners[i]))
+            let (cell_volume, reach) = (self.cell_volume[c], self.cell_reach[c]);
+            let d = self.cell_centre[c].distance(centre);
+            if d > r + reach || cell_volume <= 0.0 {
+                continue;
+            }
+            if d + reach <= r_in {
+                out.push(CellFraction {
+                    cell,
+                    lambda: 1.0,
+                    volume: cell_volume,
+                    centroid: self.cell_centroid[c],
                 });
-                // a tetrahedron of negative volume (a cell not star-shaped about its centre)
-                // counts negative, as it does in the cell's volume
-                if let Some(o) = overlap_planes(body, &planes, scratch) {
-                    let w = o.volume.copysign(v);
-                    solid += w;
-                    moment += w * (q * o.centroid + t);
+                continue;
+            }
+            let planes = &self.planes[self.plane_start[c] as usize..self.plane_start[c + 1] as usize];
+            let (solid, moment) = if planes.is_empty() {
+                self.tet_solid(c, body, (q, t), (centre, r, r_in), scratch)
+            } else {
+                // a convex cell: the body clipped by its planes, in the body's frame
+                let local: Vec<(Vec3, Real)> = planes.iter().map(|&(n, dd)| (inv * n, dd - n.dot(t))).collect();
+                match overlap_planes(body, &local, scratch) {
+                    Some(o) => (o.volume, o.volume * (q * o.centroid + t)),
+                    None => (0.0, Vec3::ZERO),
                 }
-            });
-            if solid > 0.0 && cell_volume > 0.0 {
+            };
+            if solid > 0.0 {
                 out.push(CellFraction {
                     cell,
                     lambda: (solid / cell_volume).min(1.0),
@@ -213,6 +280,71 @@ impl PolyMesh {
             }
         }
         Ok(out)
+    }
+}
+
+impl PolyMesh {
+    /// The solid volume and its first moment in cell `c`, tetrahedron by tetrahedron (a cell
+    /// that is not convex, or whose faces are not planar). `sphere`: the body's centre in the
+    /// world, its bounding and its inscribed radius.
+    fn tet_solid(
+        &self,
+        c: usize,
+        body: &ConvexPolyhedron,
+        (q, t): (Quat, Vec3),
+        (centre, r, r_in): (Vec3, Real, Real),
+        scratch: &mut ClipScratch,
+    ) -> (Real, Vec3) {
+        let inv = q.inverse();
+        let (mut solid, mut moment) = (0.0, Vec3::ZERO);
+        self.tets(c, |a, b, p, qv| {
+            let v = tet_volume(a, b, p, qv);
+            // the tetrahedron's bounding sphere against the body's spheres
+            let m = 0.25 * (a + b + p + qv);
+            let rt = [a, b, p, qv].iter().map(|x| x.distance(m)).fold(0.0, Real::max);
+            let dm = m.distance(centre);
+            if dm > r + rt || v == 0.0 {
+                return;
+            }
+            if dm + rt <= r_in {
+                solid += v;
+                moment += v * m;
+                return;
+            }
+            let corners = [a, b, p, qv].map(|x| inv * (x - t));
+            // wholly inside the body (every corner behind every face): all of it is solid
+            if corners
+                .iter()
+                .all(|x| body.faces.iter().all(|f| f.normal.dot(*x) <= f.offset))
+            {
+                solid += v;
+                moment += v * m;
+                return;
+            }
+            // wholly in front of one face: none of it is
+            if body
+                .faces
+                .iter()
+                .any(|f| corners.iter().all(|x| f.normal.dot(*x) > f.offset))
+            {
+                return;
+            }
+            // the tetrahedron's four planes, outward, in the body's frame
+            let planes = [[0, 2, 1, 3], [0, 1, 3, 2], [0, 3, 2, 1], [1, 2, 3, 0]].map(|[i, j, k, o]| {
+                let n = (corners[j] - corners[i]).cross(corners[k] - corners[i]);
+                // outward: away from the opposite corner
+                let n = if n.dot(corners[o] - corners[i]) > 0.0 { -n } else { n };
+                (n, n.dot(corners[i]))
+            });
+            // a tetrahedron of negative volume (a cell not star-shaped about its centre)
+            // counts negative, as it does in the cell's volume
+            if let Some(o) = overlap_planes(body, &planes, scratch) {
+                let w = o.volume.copysign(v);
+                solid += w;
+                moment += w * (q * o.centroid + t);
+            }
+        });
+        (solid, moment)
     }
 }
 

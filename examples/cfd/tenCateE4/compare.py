@@ -59,10 +59,11 @@ def svg(path, sim, exp, title):
     out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="13">',
            f'<rect width="{w}" height="{h}" fill="white"/>',
            f'<text x="{w / 2}" y="24" text-anchor="middle" font-size="15">{title}</text>']
-    for k in range(0, 7):
-        t = tmax * k / 6
+    tstep = 0.2 if tmax <= 2.0 else 0.5
+    for k in range(0, int(tmax / tstep) + 1):
+        t = k * tstep
         out.append(f'<line x1="{X(t):.1f}" y1="{h - m}" x2="{X(t):.1f}" y2="{h - m + 5}" stroke="black"/>')
-        out.append(f'<text x="{X(t):.1f}" y="{h - m + 20}" text-anchor="middle">{t:.2f}</text>')
+        out.append(f'<text x="{X(t):.1f}" y="{h - m + 20}" text-anchor="middle">{t:.1f}</text>')
     step = 0.02 if vmax > 0.06 else 0.01
     k = 0
     while k * step <= vmax:

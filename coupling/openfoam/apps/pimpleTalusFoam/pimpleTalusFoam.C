@@ -278,6 +278,12 @@ int main(int argc, char* argv[])
                 fvOptions(U)
             );
             fvVectorMatrix& UEqn = tUEqn.ref();
+            // the diagonal of the fluid's spatial operator alone (convection, diffusion): the
+            // equation's less its time derivative's, so that the blend does not depend on dt
+            const scalarField aSpatial
+            (
+                UEqn.A()().primitiveField() - fvm::ddt(U)().A()().primitiveField()
+            );
             UEqn.relax();
 
             // 2. the forcing, implicit: chi (u_b - U) with chi = A_s lambda/(1 - lambda), A_s
@@ -296,12 +302,7 @@ int main(int argc, char* argv[])
                 "talus_cfd_body_velocity"
             );
             {
-                // the diagonal of the fluid's spatial operator alone (convection, diffusion):
-                // the blend then does not depend on the time step
-                const scalarField a
-                (
-                    (fvm::div(phi, U) - fvm::laplacian(nu, U))().A()().primitiveField()
-                );
+                const scalarField& a = aSpatial;
                 scalarField& c = chi.primitiveFieldRef();
                 vectorField& ub = uTarget.primitiveFieldRef();
                 forAll(c, i)

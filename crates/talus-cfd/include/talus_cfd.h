@@ -91,6 +91,18 @@ int32_t talus_cfd_set_trial(TalusCfd *h, int32_t n_bodies, const double *loads, 
    no-slip surface lies about 0.2 cells inside the body's (docs/cfd-coupling.md). */
 int32_t talus_cfd_set_forcing_offset(TalusCfd *h, double delta);
 
+/* Opens the DEM's output in the directory dir (UTF-8, NUL-terminated) as talus run
+   writes it: summary.json, scene.toml, stats.csv and vtk/ (particles, mesh bodies'
+   surfaces) at each talus_cfd_snapshot, final.csv at talus_cfd_finish. A Talus run
+   directory there is cleared first; any other non-empty directory is refused. */
+int32_t talus_cfd_open_output(TalusCfd *h, const char *dir);
+
+/* Writes a snapshot of the bodies (a stats.csv row, the VTK files). */
+int32_t talus_cfd_snapshot(TalusCfd *h);
+
+/* Ends the output: final.csv and summary.json. */
+int32_t talus_cfd_finish(TalusCfd *h);
+
 /* Copies the scene's gravity (xyz, m/s²) into g: the acceleration the DEM applies to the
    bodies, and the one a solver's buoyancy −ρ_f V g uses. */
 int32_t talus_cfd_gravity(const TalusCfd *h, double *g);

@@ -152,6 +152,13 @@ pub struct Coupling {
     offset: f64,
     inflated_spheres: Vec<(u64, ConvexPolyhedron)>,
     inflated_shapes: Vec<(u32, ConvexPolyhedron)>,
+    /// The scene's file, its text and shape names (for the run's output), and the output
+    /// once opened ([`Coupling::open_output`]).
+    scene_path: std::path::PathBuf,
+    scene_text: String,
+    shape_names: Vec<String>,
+    wall_names: Vec<String>,
+    output: Option<(talus_io::output::Output, talus_io::output::RunInfo, std::time::Instant)>,
 }
 
 /// Subdivisions of the icosahedron that stands for a sphere in λ: 1280 faces, edges of 0.09 R.
@@ -179,6 +186,9 @@ impl Coupling {
         let ls = talus_io::scene::load(path, sets).map_err(|e| e.to_string())?;
         let built = talus_io::build::build(&ls)
             .map_err(|e| e.0.iter().map(|x| x.to_string()).collect::<Vec<_>>().join("; "))?;
+        let shape_names = built.shape_names.clone();
+        let wall_names: Vec<String> = ls.scene.walls.keys().cloned().collect();
+        let scene_text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
         let mut sim = built.sim;
         if !sim.streams().is_empty() {
             return Err("a coupled scene may not have streams (bodies are fixed in number)".into());
@@ -215,6 +225,11 @@ impl Coupling {
             offset: 0.0,
             inflated_spheres: Vec::new(),
             inflated_shapes: Vec::new(),
+            scene_path: path.to_path_buf(),
+            scene_text,
+            shape_names,
+            wall_names,
+            output: None,
         })
     }
 
@@ -605,6 +620,47 @@ impl Coupling {
                 _ => (4.0 / 3.0 * std::f64::consts::PI * p.radius[i].powi(3), p.mass[i]),
             })
             .collect()
+    }
+
+    /// Opens the DEM's output in `dir` as `talus run` writes it (`summary.json`, `scene.toml`,
+    /// `stats.csv`, `walls.csv` (scenes with walls), `vtk/` with the particles and the mesh
+    /// bodies' surfaces; `final.csv` at
+    /// [`Coupling::finish_output`]); an existing Talus run directory there is cleared first.
+    pub fn open_output(&mut self, dir: &Path) -> Result<(), String> {
+        use talus_io::output::{Output, RunInfo, RunStatus};
+        talus_io::rundir::prepare(dir, std::slice::from_ref(&self.scene_path), "the coupled run's output")
+            .map_err(|e| e.to_string())?;
+        let info = RunInfo {
+            wall_seconds: 0.0,
+            threads: 1,
+            status: RunStatus::Running,
+            message: None,
+            output_seconds: 0.0,
+            planned_steps: 0,
+            resumed_from: None,
+            last_checkpoint: None,
+            stream_names: Vec::new(),
+        };
+        let out = Output::create(dir, &self.scene_text, &self.sim, &self.shape_names, None, true, &info)
+            .and_then(|o| o.with_wall_loads(&self.wall_names, None))
+            .map_err(|e| format!("{}: {e}", dir.display()))?;
+        self.output = Some((out, info, std::time::Instant::now()));
+        Ok(())
+    }
+
+    /// Writes a snapshot of the bodies now (a `stats.csv` row and the VTK files).
+    pub fn snapshot(&mut self) -> Result<(), String> {
+        let (out, _, _) = self.output.as_mut().ok_or("no output: call open_output first")?;
+        out.snapshot(&self.sim).map_err(|e| e.to_string())
+    }
+
+    /// Ends the output: `final.csv` and `summary.json` (status completed).
+    pub fn finish_output(&mut self) -> Result<(), String> {
+        let (mut out, mut info, start) = self.output.take().ok_or("no output: call open_output first")?;
+        info.status = talus_io::output::RunStatus::Completed;
+        info.wall_seconds = start.elapsed().as_secs_f64();
+        info.planned_steps = self.sim.step;
+        out.finish(&self.sim, &info).map_err(|e| e.to_string())
     }
 
     /// Body `b`'s id in the scene.

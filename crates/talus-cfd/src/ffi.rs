@@ -58,6 +58,21 @@ fn bad(msg: impl Into<String>) -> (i32, String) {
     (TALUS_CFD_BAD_ARGUMENT, msg.into())
 }
 
+/// A path argument: a NUL-terminated UTF-8 string.
+///
+/// # Safety
+/// `p` must be null or a NUL-terminated string.
+unsafe fn path_arg(p: *const c_char, what: &str) -> Result<std::path::PathBuf, (i32, String)> {
+    if p.is_null() {
+        return Err(bad(format!("the {what} is null")));
+    }
+    // SAFETY: non-null and NUL-terminated, as the caller promises
+    let s = unsafe { CStr::from_ptr(p) }
+        .to_str()
+        .map_err(|_| bad(format!("the {what} is not UTF-8")))?;
+    Ok(std::path::PathBuf::from(s))
+}
+
 fn failed(msg: String) -> (i32, String) {
     (TALUS_CFD_ERROR, msg)
 }
@@ -155,14 +170,9 @@ pub unsafe extern "C" fn talus_cfd_last_error(buf: *mut c_char, cap: usize) -> u
 pub unsafe extern "C" fn talus_cfd_create(scene_path: *const c_char) -> *mut TalusCfd {
     let mut out = std::ptr::null_mut();
     let status = guard(|| {
-        if scene_path.is_null() {
-            return Err(bad("the scene path is null"));
-        }
-        // SAFETY: non-null and NUL-terminated, as the caller promises
-        let path = unsafe { CStr::from_ptr(scene_path) }
-            .to_str()
-            .map_err(|_| bad("the scene path is not UTF-8"))?;
-        let run = Coupling::from_scene(std::path::Path::new(path), &[]).map_err(failed)?;
+        // SAFETY: null or NUL-terminated, as the caller promises
+        let path = unsafe { path_arg(scene_path, "scene path") }?;
+        let run = Coupling::from_scene(&path, &[]).map_err(failed)?;
         out = Box::into_raw(Box::new(TalusCfd { run }));
         Ok(())
     });
@@ -434,6 +444,45 @@ pub unsafe extern "C" fn talus_cfd_set_trial(
 pub unsafe extern "C" fn talus_cfd_set_forcing_offset(h: *mut TalusCfd, delta: f64) -> i32 {
     // SAFETY: the caller's handle
     guard(|| unsafe { handle_mut(h) }?.run.set_forcing_offset(delta).map_err(bad))
+}
+
+/// Opens the DEM's output in the directory `dir` (UTF-8, NUL-terminated) as `talus run`
+/// writes it: `summary.json`, `scene.toml`, `stats.csv` and `vtk/` (particles, mesh bodies'
+/// surfaces) at each `talus_cfd_snapshot`, `final.csv` at `talus_cfd_finish`. A Talus run
+/// directory there is cleared first; any other non-empty directory is refused.
+///
+/// # Safety
+/// `dir` must be a NUL-terminated string.
+#[no_mangle]
+pub unsafe extern "C" fn talus_cfd_open_output(h: *mut TalusCfd, dir: *const c_char) -> i32 {
+    guard(|| {
+        // SAFETY: the caller's handle and string
+        unsafe {
+            let h = handle_mut(h)?;
+            let dir = path_arg(dir, "dir")?;
+            h.run.open_output(&dir).map_err(failed)
+        }
+    })
+}
+
+/// Writes a snapshot of the bodies (a `stats.csv` row, the VTK files).
+///
+/// # Safety
+/// `h` must be a live handle.
+#[no_mangle]
+pub unsafe extern "C" fn talus_cfd_snapshot(h: *mut TalusCfd) -> i32 {
+    // SAFETY: the caller's handle
+    guard(|| unsafe { handle_mut(h) }?.run.snapshot().map_err(failed))
+}
+
+/// Ends the output: `final.csv` and `summary.json`.
+///
+/// # Safety
+/// `h` must be a live handle.
+#[no_mangle]
+pub unsafe extern "C" fn talus_cfd_finish(h: *mut TalusCfd) -> i32 {
+    // SAFETY: the caller's handle
+    guard(|| unsafe { handle_mut(h) }?.run.finish_output().map_err(failed))
 }
 
 /// Copies the scene's gravity (xyz, m/s²) into `g`: the acceleration the DEM applies to the

@@ -761,3 +761,39 @@ fn lambda_cost() {
     );
     unsafe { talus_cfd_destroy(h) };
 }
+
+/// The DEM's own output: `open_output`, a snapshot, `finish` write a Talus run directory
+/// (stats.csv, vtk/ with the body's surface, final.csv with its row); a directory whose files a
+/// run would overwrite is refused and left alone; without `open_output`, snapshot and finish are errors.
+#[test]
+fn the_coupled_run_writes_a_talus_run_directory() {
+    let d = tmp("output");
+    let path = scene(&d, "");
+    let h = create(&path);
+    assert!(!h.is_null(), "{}", last_error());
+    assert_eq!(unsafe { talus_cfd_snapshot(h) }, TALUS_CFD_ERROR);
+    assert_eq!(unsafe { talus_cfd_finish(h) }, TALUS_CFD_ERROR);
+    let out = d.join("talus");
+    let c = CString::new(out.to_str().unwrap()).unwrap();
+    assert_eq!(unsafe { talus_cfd_open_output(h, c.as_ptr()) }, TALUS_CFD_OK, "{}", last_error());
+    assert_eq!(unsafe { talus_cfd_snapshot(h) }, TALUS_CFD_OK);
+    assert_eq!(unsafe { talus_cfd_advance(h, 1e-3) }, TALUS_CFD_OK);
+    assert_eq!(unsafe { talus_cfd_snapshot(h) }, TALUS_CFD_OK);
+    assert_eq!(unsafe { talus_cfd_finish(h) }, TALUS_CFD_OK, "{}", last_error());
+    let fin = std::fs::read_to_string(out.join("final.csv")).unwrap();
+    assert_eq!(fin.lines().count(), 2, "{fin}");
+    assert!(fin.lines().nth(1).unwrap().starts_with("7,cube,"), "{fin}");
+    let stats = std::fs::read_to_string(out.join("stats.csv")).unwrap();
+    assert_eq!(stats.lines().count(), 3, "{stats}");
+    assert!(out.join("vtk/bodies_000001.vtp").is_file());
+    // a folder holding someone else's file of a run's name
+    let other = d.join("other");
+    std::fs::create_dir_all(&other).unwrap();
+    std::fs::write(other.join("stats.csv"), "mine").unwrap();
+    let c = CString::new(other.to_str().unwrap()).unwrap();
+    assert_eq!(unsafe { talus_cfd_open_output(h, c.as_ptr()) }, TALUS_CFD_ERROR);
+    assert!(last_error().contains("not a Talus run directory"), "{}", last_error());
+    assert_eq!(std::fs::read_to_string(other.join("stats.csv")).unwrap(), "mine");
+    assert_eq!(unsafe { talus_cfd_open_output(h, null()) }, TALUS_CFD_BAD_ARGUMENT);
+    unsafe { talus_cfd_destroy(h) };
+}

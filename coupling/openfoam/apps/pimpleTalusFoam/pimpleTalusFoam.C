@@ -37,8 +37,9 @@
     buoyancy's), system/fvSolution PIMPLE as for pimpleFoam (the momentum
     predictor always runs; forcingOffset, forcingStrength and ddtCorr
     optional: 0.2, 1, yes). Writes lambda
-    and f with the fields and postProcessing/talus/bodies.dat (one line per
-    body and step: t id x y z vx vy vz wx wy wz Fx Fy Fz Tx Ty Tz).
+    and f with the fields, postProcessing/talus/bodies.dat (one line per
+    body and step: t id x y z vx vy vz wx wy wz Fx Fy Fz Tx Ty Tz), and the
+    DEM's output in talus/ (stats.csv, vtk/ at the write times, final.csv).
 \*---------------------------------------------------------------------------*/
 
 #include "fvCFD.H"
@@ -236,6 +237,13 @@ int main(int argc, char* argv[])
         bodiesOut.reset(new OFstream(dir/"bodies.dat"));
         bodiesOut() << "# t id x y z vx vy vz wx wy wz Fx Fy Fz Tx Ty Tz" << nl;
         bodiesOut().precision(12);
+    }
+    // the DEM's own output (as talus run writes it) in the case's talus/, by the master
+    if (Pstream::master())
+    {
+        const fileName dir = runTime.globalPath()/"talus";
+        check(talus_cfd_open_output(h, dir.c_str()), "talus_cfd_open_output");
+        check(talus_cfd_snapshot(h), "talus_cfd_snapshot");
     }
     std::vector<double> loads(6*nBodies, 0.0);
     CouplingTimes times;
@@ -442,6 +450,10 @@ int main(int argc, char* argv[])
 
         Info<< "pimpleTalusFoam: mean velocity "
             << gSum(U.primitiveField()*mesh.V().field())/gSum(mesh.V().field()) << endl;
+        if (runTime.writeTime() && Pstream::master())
+        {
+            check(talus_cfd_snapshot(h), "talus_cfd_snapshot");
+        }
         runTime.write();
         runTime.printExecutionTime(Info);
     }
@@ -452,6 +464,10 @@ int main(int argc, char* argv[])
         << times.lambda/max(steps, label(1)) << " s, forcing " << times.forcing/max(steps, label(1))
         << " s, loads " << times.loads/max(steps, label(1)) << " s, DEM "
         << times.dem/max(steps, label(1)) << " s (this processor)" << endl;
+    if (Pstream::master())
+    {
+        check(talus_cfd_finish(h), "talus_cfd_finish");
+    }
     talus_cfd_destroy(h);
     Info<< "End\n" << endl;
     return 0;

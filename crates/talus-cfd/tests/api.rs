@@ -775,7 +775,12 @@ fn the_coupled_run_writes_a_talus_run_directory() {
     assert_eq!(unsafe { talus_cfd_finish(h) }, TALUS_CFD_ERROR);
     let out = d.join("talus");
     let c = CString::new(out.to_str().unwrap()).unwrap();
-    assert_eq!(unsafe { talus_cfd_open_output(h, c.as_ptr()) }, TALUS_CFD_OK, "{}", last_error());
+    assert_eq!(
+        unsafe { talus_cfd_open_output(h, c.as_ptr()) },
+        TALUS_CFD_OK,
+        "{}",
+        last_error()
+    );
     assert_eq!(unsafe { talus_cfd_snapshot(h) }, TALUS_CFD_OK);
     assert_eq!(unsafe { talus_cfd_advance(h, 1e-3) }, TALUS_CFD_OK);
     assert_eq!(unsafe { talus_cfd_snapshot(h) }, TALUS_CFD_OK);

@@ -2,6 +2,7 @@
 //! ([`TriMesh`]), its repair ([`repair`]), exact mass properties ([`mass`]), inside tests and the
 //! colour function (solid volume fraction per grid cell, [`lambda`]).
 
+pub mod decompose;
 pub mod hull;
 pub mod lambda;
 pub mod mass;

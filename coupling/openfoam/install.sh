@@ -22,10 +22,13 @@ sudo_=""
 say() { printf 'install.sh: %s\n' "$*"; }
 
 # 1. binaries
-if ! command -v pimpleFoam >/dev/null 2>&1 || ! command -v flex >/dev/null 2>&1; then
+if ! command -v pimpleFoam >/dev/null 2>&1 || ! command -v flex >/dev/null 2>&1 || ! command -v python3 >/dev/null 2>&1; then
   [ $apt -eq 1 ] || { say "OpenFOAM is missing and --no-apt was given"; exit 2; }
   say "installing Debian's openfoam and flex"
-  $sudo_ apt-get install -y --no-install-recommends openfoam flex g++ make >/dev/null
+  pkgs="openfoam flex g++ make python3"
+  # shellcheck disable=SC2086
+  $sudo_ apt-get install -y --no-install-recommends $pkgs >/dev/null 2>&1 \
+    || { $sudo_ apt-get update -qq && $sudo_ apt-get install -y --no-install-recommends $pkgs >/dev/null; }
 fi
 say "OpenFOAM: $(dpkg-query -W -f '${Version}' openfoam 2>/dev/null || echo '?')"
 

@@ -53,7 +53,7 @@ def interp(ts, vs, x):
 def svg(path, sim, exp, title):
     w, h, m = 640, 440, 64
     tmax = max(sim[0][-1], exp[0][-1] if exp else 0) * 1.02
-    vmax = max(max(-v for v in sim[1]), max((-v for v in exp[1]), default=0)) * 1.1
+    vmax = max(max(-v for v in sim[1]), max((-v for v in exp[1]), default=0) if exp else 0) * 1.1
     X = lambda t: m + (w - 2 * m) * t / tmax
     Y = lambda v: m + (h - 2 * m) * (-v) / vmax
     out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="13">',

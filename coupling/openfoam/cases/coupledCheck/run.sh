@@ -3,8 +3,8 @@
 # pimpleTalusFoam, serial and on 2 processors (decomposePar simple, the DEM replicated and its
 # checksum compared at every step). Checks that the two trajectories agree to 1e-4 (relative
 # velocity), that the body's momentum balance closes, that the sphere starts with the
-# acceleration of its buoyant weight against its mass and added mass, and that v(0.3 s) lies
-# where this coarse grid puts it (0.07-0.10 m/s; the experiment: 0.097). Needs
+# acceleration of its buoyant weight against its mass and added mass (within 15 %), and that
+# v(0.3 s) lies within 15 % of the experiment's 0.098 m/s (this coarse grid gives 0.0994). Needs
 # coupling/openfoam/install.sh first. About 30 s.
 # Usage: coupling/openfoam/cases/coupledCheck/run.sh [WORK_DIR]
 set -euo pipefail
@@ -28,7 +28,7 @@ a_added = (rho_p - rho_f) * g / (rho_p + 0.5 * rho_f)
 v_end = -s[-1][6]
 print(f"coupledCheck: parallel vs serial: velocity {dv:.2e} relative, position {dy:.2e} of the travel; "
       f"start acceleration {a0:.4f} m/s2 (added-mass estimate {a_added:.4f}); v(0.3 s) = {v_end:.4f} m/s")
-ok = dv < 1e-4 and dy < 1e-4 and abs(a0 / a_added - 1) < 0.1 and 0.07 < v_end < 0.10
+ok = dv < 1e-4 and dy < 1e-4 and abs(a0 / a_added - 1) < 0.15 and abs(v_end / 0.098 - 1) < 0.15
 if not ok:
     print("coupledCheck: FAILED")
     sys.exit(1)

@@ -5,6 +5,7 @@ pub mod convex;
 pub mod mesh_mesh;
 pub mod mesh_plane;
 pub mod mesh_triangle;
+pub mod nonconvex;
 pub mod sphere_mesh;
 pub mod sphere_plane;
 pub mod sphere_sphere;

@@ -371,7 +371,7 @@ pub fn winding_number(mesh: &TriMesh, p: Vec3) -> Real {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::geometry::convex::{overlap_convex, ClipScratch};
     use crate::mesh::primitives::{cuboid, icosphere, l_prism};

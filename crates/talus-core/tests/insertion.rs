@@ -2,6 +2,9 @@
 //! Smirnov at the 1 % level, discrete weights within binomial error), no overlap at insertion,
 //! the same particles however `advance` is batched, on any thread count and after a restore.
 
+mod support;
+
+use support::{ks, ks_critical, phi};
 use talus_core::builder::{SceneBuilder, Settings};
 use talus_core::dist::{Draw, SizeDist, Sizes};
 use talus_core::insert::{Amount, Inlet, StreamSpec};
@@ -98,41 +101,6 @@ fn a_number_rate_inserts_that_many() {
     // every insertion pays what it owes, up to one particle
     assert!((r.inserted as f64 - r.requested).abs() <= 1.0, "{r:?}");
     assert!(r.requested > 500.0, "{r:?}");
-}
-
-/// Abramowitz & Stegun 7.1.26: erf to 1.5e-7.
-fn erf(x: f64) -> f64 {
-    let t = 1.0 / (1.0 + 0.327_591_1 * x.abs());
-    let p = t * (0.254_829_592 + t * (-0.284_496_736 + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
-    let y = 1.0 - p * (-x * x).exp();
-    if x < 0.0 {
-        -y
-    } else {
-        y
-    }
-}
-
-fn phi(z: f64) -> f64 {
-    0.5 * (1.0 + erf(z / std::f64::consts::SQRT_2))
-}
-
-/// The Kolmogorov–Smirnov statistic D = sup |F_n − F| of the sample against `cdf`.
-fn ks(mut x: Vec<f64>, cdf: impl Fn(f64) -> f64) -> f64 {
-    x.sort_by(f64::total_cmp);
-    let n = x.len() as f64;
-    x.iter()
-        .enumerate()
-        .map(|(i, &v)| {
-            let f = cdf(v);
-            (f - i as f64 / n).max((i + 1) as f64 / n - f)
-        })
-        .fold(0.0, f64::max)
-}
-
-/// The 1 % critical value of D for n samples: sqrt(ln(2 / α) / 2) / sqrt(n) (the asymptotic
-/// Kolmogorov distribution; n is in the thousands here).
-fn ks_critical(n: usize) -> f64 {
-    (0.5 * (2.0f64 / 0.01).ln()).sqrt() / (n as f64).sqrt()
 }
 
 fn inserted_diameters(dist: SizeDist) -> Vec<f64> {

@@ -5,7 +5,10 @@
 //! the factor on their diameter, a stream of scaled shapes restores bit for bit, and bad
 //! distributions are named.
 
+mod support;
+
 use std::sync::Arc;
+use support::{ks, ks_critical, phi};
 use talus_core::builder::{PackSpec, SceneBuilder, Settings};
 use talus_core::dist::{Draw, Scale, SizeDist, Sizes, SCALE_CLASSES};
 use talus_core::insert::{Amount, Inlet, StreamSpec};
@@ -55,22 +58,6 @@ fn pack(shapes: Vec<(u32, f64)>, scale: SizeDist, count: usize) -> Simulation {
     };
     b.pack_drawn("bed", spec, draw(shapes, scale));
     b.build().expect("a valid scene").sim
-}
-
-fn ks(mut x: Vec<f64>, cdf: impl Fn(f64) -> f64) -> f64 {
-    x.sort_by(f64::total_cmp);
-    let n = x.len() as f64;
-    x.iter()
-        .enumerate()
-        .map(|(i, &v)| {
-            let f = cdf(v);
-            (f - i as f64 / n).max((i + 1) as f64 / n - f)
-        })
-        .fold(0.0, f64::max)
-}
-
-fn ks_critical(n: usize) -> f64 {
-    (0.5 * (2.0f64 / 0.01).ln()).sqrt() / (n as f64).sqrt()
 }
 
 /// The factor of each mesh particle: the cube root of its mass over the unscaled shape's.
@@ -226,7 +213,6 @@ fn a_stream_of_scaled_shapes_meets_its_mass_flow_follows_the_lognormal_and_resto
         a.time()
     );
     // ln s: a normal truncated at ±3 sigma
-    let phi = |z: f64| 0.5 * (1.0 + libm_erf(z / std::f64::consts::SQRT_2));
     let (plo, phi_hi) = (phi(-3.0), phi(3.0));
     let d = ks(f.clone(), |x| {
         ((phi(x.ln() / 0.15) - plo) / (phi_hi - plo)).clamp(0.0, 1.0)
@@ -251,18 +237,6 @@ fn a_stream_of_scaled_shapes_meets_its_mass_flow_follows_the_lognormal_and_resto
     let mut o = stream(2);
     o.advance(20_000);
     assert_ne!(bits(&a), bits(&o));
-}
-
-/// Abramowitz & Stegun 7.1.26: erf to 1.5e-7.
-fn libm_erf(x: f64) -> f64 {
-    let t = 1.0 / (1.0 + 0.327_591_1 * x.abs());
-    let p = t * (0.254_829_592 + t * (-0.284_496_736 + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
-    let y = 1.0 - p * (-x * x).exp();
-    if x < 0.0 {
-        -y
-    } else {
-        y
-    }
 }
 
 #[test]

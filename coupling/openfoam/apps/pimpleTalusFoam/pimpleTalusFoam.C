@@ -46,7 +46,10 @@
 #include "pimpleControl.H"
 #include "fvOptions.H"
 #include "OFstream.H"
-#include "talus_cfd.h"
+#include "talusFoam.H"
+
+using talusFoam::check;
+using talusFoam::giveMesh;
 
 #include <chrono>
 #include <cstdint>
@@ -63,17 +66,6 @@ static double since(std::chrono::steady_clock::time_point t0)
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// Stops with Talus's last error message.
-static void check(int32_t status, const char* what)
-{
-    if (status != TALUS_CFD_OK)
-    {
-        char msg[4096];
-        talus_cfd_last_error(msg, sizeof msg);
-        FatalErrorInFunction << what << ": " << msg << exit(FatalError);
-    }
-}
-
 // Sums a per-body list over the processors.
 static void sumOverProcessors(std::vector<double>& v)
 {
@@ -87,40 +79,6 @@ static void sumOverProcessors(std::vector<double>& v)
     {
         v[i] = l[i];
     }
-}
-
-// The mesh as OpenFOAM holds it, given to Talus.
-static void giveMesh(TalusCfd* h, const fvMesh& mesh)
-{
-    const pointField& points = mesh.points();
-    const faceList& faces = mesh.faces();
-    List<int32_t> offsets(faces.size() + 1);
-    DynamicList<int32_t> facePoints;
-    offsets[0] = 0;
-    forAll(faces, facei)
-    {
-        for (const label p : faces[facei])
-        {
-            facePoints.append(p);
-        }
-        offsets[facei + 1] = facePoints.size();
-    }
-    check
-    (
-        talus_cfd_set_mesh
-        (
-            h,
-            points.size(),
-            reinterpret_cast<const double*>(points.cdata()),
-            faces.size(),
-            offsets.cdata(),
-            facePoints.cdata(),
-            mesh.faceOwner().cdata(),
-            mesh.faceNeighbour().size(),
-            mesh.faceNeighbour().cdata()
-        ),
-        "talus_cfd_set_mesh"
-    );
 }
 
 // Per body, sum lambda_b q V and its moment for a cell field q, over all processors.

@@ -11,18 +11,10 @@
 \*---------------------------------------------------------------------------*/
 
 #include "fvCFD.H"
-#include "talus_cfd.h"
+#include "talusFoam.H"
 
-// Stops with Talus's last error message.
-static void check(int32_t status, const char* what)
-{
-    if (status != TALUS_CFD_OK)
-    {
-        char msg[2048];
-        talus_cfd_last_error(msg, sizeof msg);
-        FatalErrorInFunction << what << ": " << msg << exit(FatalError);
-    }
-}
+using talusFoam::check;
+using talusFoam::giveMesh;
 
 int main(int argc, char* argv[])
 {
@@ -44,37 +36,7 @@ int main(int argc, char* argv[])
         check(TALUS_CFD_ERROR, "talus_cfd_create");
     }
 
-    // the mesh as OpenFOAM holds it: points, faces as offsets into point labels, owner,
-    // neighbour (label is int32 in Debian's build)
-    const pointField& points = mesh.points();
-    const faceList& faces = mesh.faces();
-    List<int32_t> offsets(faces.size() + 1);
-    DynamicList<int32_t> facePoints;
-    offsets[0] = 0;
-    forAll(faces, facei)
-    {
-        for (const label p : faces[facei])
-        {
-            facePoints.append(p);
-        }
-        offsets[facei + 1] = facePoints.size();
-    }
-    check
-    (
-        talus_cfd_set_mesh
-        (
-            h,
-            points.size(),
-            reinterpret_cast<const double*>(points.cdata()),
-            faces.size(),
-            offsets.cdata(),
-            facePoints.cdata(),
-            mesh.faceOwner().cdata(),
-            mesh.faceNeighbour().size(),
-            mesh.faceNeighbour().cdata()
-        ),
-        "talus_cfd_set_mesh"
-    );
+    giveMesh(h, mesh);
     check(talus_cfd_begin_step(h), "talus_cfd_begin_step");
 
     volScalarField lambda

@@ -363,15 +363,14 @@ fn class_values(d: &SizeDist) -> Vec<Real> {
             if hi == lo {
                 return vec![lo];
             }
-            let span = (hi / lo).ln();
+            // in logarithms: hi / lo may overflow where ln hi − ln lo does not
+            let span = hi.ln() - lo.ln();
             let n = ((span / SCALE_STEP.ln_1p()).ceil() as usize + 1).clamp(2, SCALE_CLASSES);
             (0..n)
-                .map(|j| {
-                    if j + 1 == n {
-                        hi
-                    } else {
-                        lo * (span * j as Real / (n - 1) as Real).exp()
-                    }
+                .map(|j| match j {
+                    0 => lo,
+                    _ if j + 1 == n => hi,
+                    _ => (lo.ln() + span * j as Real / (n - 1) as Real).exp(),
                 })
                 .collect()
         }

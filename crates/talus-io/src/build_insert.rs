@@ -100,10 +100,16 @@ fn sizes(ls: &LoadedScene, key: &str, s: &SizeSec, errs: &mut Vec<InputError>) -
         None
     };
     if kinds.iter().filter(|k| **k).count() != 1 {
+        let fix = if key.ends_with(".scale") {
+            "e.g. scale = { uniform = [0.8, 1.25] }, { normal = { mean = 1.0, std = 0.1 } }, \
+             { lognormal = { median = 1.0, sigma = 0.2 } } or { values = [0.8, 1.25], weights = [0.5, 0.5] }"
+        } else {
+            "e.g. diameter = { uniform = [0.004, 0.006] }, { normal = { mean = 0.005, std = 0.0005 } }, \
+             { lognormal = { median = 0.005, sigma = 0.2 } } or { values = [0.004, 0.006], weights = [0.5, 0.5] }"
+        };
         return bad(
             "a distribution is one of uniform, normal, lognormal or values".into(),
-            "e.g. diameter = { uniform = [0.004, 0.006] }, { normal = { mean = 0.005, std = 0.0005 } }, \
-             { lognormal = { median = 0.005, sigma = 0.2 } } or { values = [0.004, 0.006], weights = [0.5, 0.5] }",
+            fix,
         );
     }
     if weights.is_some() && values.is_none() {

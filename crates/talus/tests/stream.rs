@@ -133,6 +133,8 @@ shape = { names = ["bead", "big"], weights = [1.0, 1.0] }
 diameter = { values = [0.004, 0.005], weights = [0.5, 0.5], basis = "mass" }
 material = "glass""#;
 
+const DIAMETER: &str = r#"diameter = { values = [0.004, 0.005], weights = [0.5, 0.5], basis = "mass" }"#;
+
 #[test]
 fn bad_pack_distributions_name_their_key_and_a_fix() {
     let dir = tmp("pack-bad");
@@ -157,6 +159,22 @@ fn bad_pack_distributions_name_their_key_and_a_fix() {
         ),
         ("basis = \"mass\"", "basis = \"volume\"", "volume"),
         ("count = 200", "count = 2000000", "particles.pour"),
+        (
+            DIAMETER,
+            "scale = { uniform = [1.2, 0.8] }",
+            "particles.pour.scale.uniform",
+        ),
+        (
+            DIAMETER,
+            "scale = { uniform = [1e-300, 1e300] }",
+            "makes a particle of volume",
+        ),
+        (
+            DIAMETER,
+            "scale = { values = [1.0], normal = { mean = 1.0, std = 0.1 } }",
+            "e.g. scale = {",
+        ),
+        (DIAMETER, "scale = \"big\"", "a scale factor, or a distribution"),
     ];
     for (from, to, key) in cases {
         assert!(PACK.contains(from), "{from}");

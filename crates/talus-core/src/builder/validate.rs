@@ -205,7 +205,38 @@ pub fn draw(group: &str, d: &crate::dist::Draw, shapes: &[crate::shape::Shape]) 
                 "the scale distribution gives no factor",
                 "give positive factors, e.g. scale = { uniform = [0.8, 1.25] }",
             ));
+        } else if let Some(why) = scale_out_of_range(s, d, shapes) {
+            e.push(BuildError::new(
+                format!("particles.{group}.scale"),
+                why,
+                "give factors that keep the shapes' sizes physical, e.g. scale = { uniform = [0.8, 1.25] }",
+            ));
         }
     }
     e
+}
+
+/// Why the smallest or largest factor of `s` makes a shape of `d` whose volume or moment of
+/// inertia (× s³, × s⁵) is no longer a positive, finite, normal number; `None` when both ends
+/// keep every shape usable.
+fn scale_out_of_range(s: &crate::dist::Scale, d: &crate::dist::Draw, shapes: &[crate::shape::Shape]) -> Option<String> {
+    let (lo, hi) = (s.values[0], s.values[s.values.len() - 1]);
+    for &(si, _) in &d.shapes {
+        let (volume, inertia) = match shapes.get(si as usize)? {
+            crate::shape::Shape::Mesh(m) => (m.volume, m.unit_inertia.min_element()),
+            crate::shape::Shape::Sphere { radius } => {
+                let v = 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
+                (v, 0.4 * v * radius * radius)
+            }
+        };
+        for f in [lo, hi] {
+            let (v, i) = (volume * f.powi(3), inertia * f.powi(5));
+            if !(v.is_normal() && i.is_normal()) {
+                return Some(format!(
+                    "the scale factor {f:e} makes a particle of volume {v:e} m³ (moment of inertia per density {i:e} m⁵)"
+                ));
+            }
+        }
+    }
+    None
 }

@@ -43,20 +43,7 @@ impl Mesh {
     fn new(poly: PolyMesh) -> Result<Self, String> {
         let n = poly.n_cells();
         let centres = poly.cell_centres().to_vec();
-        // each cell's reach: the farthest of its faces' points from its centre
-        let mut reach = vec![0.0f64; n];
-        for (f, face) in poly.faces.iter().enumerate() {
-            let mut cells = vec![poly.owner[f] as usize];
-            if let Some(&nb) = poly.neighbour.get(f) {
-                cells.push(nb as usize);
-            }
-            for c in cells {
-                for &p in face {
-                    reach[c] = reach[c].max(poly.points[p as usize].distance(centres[c]));
-                }
-            }
-        }
-        let cell_reach = reach.iter().copied().fold(0.0, f64::max);
+        let cell_reach = poly.cell_reaches().iter().copied().fold(0.0, f64::max);
         let (mut lo, mut hi) = (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY));
         for c in &centres {
             lo = lo.min(*c);

@@ -162,6 +162,26 @@ fn set_mesh(h: *mut TalusCfd, m: &Lists) -> i32 {
     }
 }
 
+/// λ per cell after the last `begin_step`.
+fn lambda_of(h: *mut TalusCfd, n_cells: usize) -> Vec<f64> {
+    let mut lambda = vec![0.0; n_cells];
+    assert_eq!(
+        unsafe { talus_cfd_fill_lambda(h, n_cells as i32, lambda.as_mut_ptr()) },
+        TALUS_CFD_OK
+    );
+    lambda
+}
+
+/// The bodies' λ-weighted velocity per cell (3 values each).
+fn body_velocity_of(h: *mut TalusCfd, n_cells: usize) -> Vec<f64> {
+    let mut ub = vec![0.0; 3 * n_cells];
+    assert_eq!(
+        unsafe { talus_cfd_body_velocity(h, n_cells as i32, ub.as_mut_ptr()) },
+        TALUS_CFD_OK
+    );
+    ub
+}
+
 fn states(h: *mut TalusCfd) -> (Vec<i64>, Vec<f64>, Vec<f64>) {
     let mut ids = vec![0i64; 1];
     let (mut x, mut v, mut w) = (vec![0.0; 3], vec![0.0; 3], vec![0.0; 3]);
@@ -432,11 +452,7 @@ fn a_sphere_is_projected_through_its_volume_matched_polytope() {
     assert_eq!(set_mesh(h, &m), TALUS_CFD_OK, "{}", last_error());
     assert_eq!(unsafe { talus_cfd_begin_step(h) }, TALUS_CFD_OK, "{}", last_error());
     let n_cells = 32 * 32 * 32;
-    let mut lambda = vec![0.0; n_cells];
-    assert_eq!(
-        unsafe { talus_cfd_fill_lambda(h, n_cells as i32, lambda.as_mut_ptr()) },
-        TALUS_CFD_OK
-    );
+    let lambda = lambda_of(h, n_cells);
     let (mut v, mut mass) = (0.0, 0.0);
     assert_eq!(unsafe { talus_cfd_body_volumes(h, 1, &mut v, &mut mass) }, TALUS_CFD_OK);
     let v_sphere = 4.0 / 3.0 * std::f64::consts::PI * 0.005f64.powi(3);
@@ -518,16 +534,8 @@ fn the_body_velocity_field_and_the_forcing_update() {
         unsafe { talus_cfd_body_states(h, 1, ids.as_mut_ptr(), xx.as_mut_ptr(), vv.as_mut_ptr(), w.as_mut_ptr()) },
         TALUS_CFD_OK
     );
-    let mut ub = vec![0.0; 3 * n_cells];
-    assert_eq!(
-        unsafe { talus_cfd_body_velocity(h, n_cells as i32, ub.as_mut_ptr()) },
-        TALUS_CFD_OK
-    );
-    let mut lambda = vec![0.0; n_cells];
-    assert_eq!(
-        unsafe { talus_cfd_fill_lambda(h, n_cells as i32, lambda.as_mut_ptr()) },
-        TALUS_CFD_OK
-    );
+    let ub = body_velocity_of(h, n_cells);
+    let lambda = lambda_of(h, n_cells);
     // a cell wholly inside: its centre's rigid velocity
     let h_cell = 0.04 / 16.0;
     let c = (0..n_cells).find(|&c| lambda[c] == 1.0).expect("a covered cell");
@@ -626,17 +634,9 @@ fn the_trial_velocity_follows_the_load_and_advance_clears_it() {
     // the forcing aims at the trial velocity
     assert_eq!(unsafe { talus_cfd_begin_step(h) }, TALUS_CFD_OK);
     let n_cells = 8 * 8 * 8;
-    let mut ub = vec![0.0; 3 * n_cells];
     let _ = trial([0.0; 6]);
-    assert_eq!(
-        unsafe { talus_cfd_body_velocity(h, n_cells as i32, ub.as_mut_ptr()) },
-        TALUS_CFD_OK
-    );
-    let mut lambda = vec![0.0; n_cells];
-    assert_eq!(
-        unsafe { talus_cfd_fill_lambda(h, n_cells as i32, lambda.as_mut_ptr()) },
-        TALUS_CFD_OK
-    );
+    let ub = body_velocity_of(h, n_cells);
+    lambda_of(h, n_cells);
     let vol = 0.04f64.powi(3) / n_cells as f64;
     let momentum: f64 = (0..n_cells).map(|c| ub[3 * c + 1] * vol).sum();
     assert!(
@@ -688,11 +688,7 @@ fn the_forcing_offset_inflates_the_projected_bodies() {
     assert_eq!(set_mesh(h, &m), TALUS_CFD_OK);
     let sum = || {
         assert_eq!(unsafe { talus_cfd_begin_step(h) }, TALUS_CFD_OK);
-        let mut lambda = vec![0.0; n_cells];
-        assert_eq!(
-            unsafe { talus_cfd_fill_lambda(h, n_cells as i32, lambda.as_mut_ptr()) },
-            TALUS_CFD_OK
-        );
+        let lambda = lambda_of(h, n_cells);
         lambda.iter().sum::<f64>() * m.volume
     };
     let (mut vb, mut mb) = (0.0, 0.0);

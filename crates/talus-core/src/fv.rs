@@ -202,14 +202,13 @@ impl PolyMesh {
     }
 
     /// Volume of each cell (the sum of its tetrahedra).
-    pub fn cell_volumes(&self) -> Vec<Real> {
-        (0..self.n_cells())
-            .map(|c| {
-                let mut v = 0.0;
-                self.tets(c, |a, b, p, q| v += tet_volume(a, b, p, q));
-                v
-            })
-            .collect()
+    pub fn cell_volumes(&self) -> &[Real] {
+        &self.cell_volume
+    }
+
+    /// The largest distance from each cell's centre to one of its points.
+    pub fn cell_reaches(&self) -> &[Real] {
+        &self.cell_reach
     }
 
     /// Centre of each cell (the mean of its face centres, the apex of its tetrahedra).

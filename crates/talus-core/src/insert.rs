@@ -421,6 +421,11 @@ impl Stream {
 fn draw_sizes(draw: &Draw, shapes: &[Shape], density: Real) -> Result<(Real, Real, Real), (String, String, String)> {
     let bad = |m: String, h: &str| Err(("shape".to_string(), m, h.to_string()));
     let (mut r_max, mut vol, mut wsum) = (0.0 as Real, 0.0, 0.0);
+    // the draws' estimates, once: the mean of d³ over the diameters and of s³ over the scale
+    // factors (1 without a scale)
+    let hi = draw.diameter.as_ref().map(|s| s.dist.bounds().1);
+    let d3 = draw.diameter.as_ref().map(|s| s.mean_cube());
+    let s3 = draw.scale.as_ref().map_or(1.0, |s| s.sizes.mean_cube());
     for &(si, w) in &draw.shapes {
         let Some(sh) = shapes.get(si as usize) else {
             return bad(
@@ -428,13 +433,10 @@ fn draw_sizes(draw: &Draw, shapes: &[Shape], density: Real) -> Result<(Real, Rea
                 "give the index of a shape of the scene",
             );
         };
-        let hi = draw.diameter.as_ref().map(|s| s.dist.bounds().1);
         r_max = r_max.max(draw.scale_bounds().1 * size_and_mass(sh, hi, density).0);
-        // the mean of s³ over the scale factors (1 without a scale)
-        let s3 = draw.scale.as_ref().map_or(1.0, |s| s.sizes.mean_cube());
         let v = s3
-            * match (sh, &draw.diameter) {
-                (Shape::Sphere { .. }, Some(s)) => std::f64::consts::PI / 6.0 * s.mean_cube(),
+            * match (sh, d3) {
+                (Shape::Sphere { .. }, Some(d3)) => std::f64::consts::PI / 6.0 * d3,
                 (Shape::Sphere { radius }, None) => 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3),
                 (Shape::Mesh(m), _) => m.volume,
             };

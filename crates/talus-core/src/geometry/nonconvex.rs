@@ -12,7 +12,7 @@
 //! tangential histories come next.
 
 use crate::geometry::convex::{overlap_convex, ClipScratch, ConvexPolyhedron, Face};
-use crate::mesh::decompose::ConvexParts;
+use crate::mesh::decompose::{behind, ConvexParts};
 use crate::{Quat, Real, Vec3};
 
 /// A body's convex parts with the faces neighbouring parts share.
@@ -80,23 +80,21 @@ fn polygon(p: &ConvexPolyhedron, f: &Face) -> Vec<Vec3> {
 /// The part of polygon `poly` inside convex polyhedron `q`'s faces other than the one of
 /// normal `skip` (the polygon lies in that face's plane).
 fn clip_polygon(poly: &[Vec3], q: &ConvexPolyhedron, skip: Vec3, eps: Real) -> Vec<Vec3> {
+    let planes = q
+        .faces
+        .iter()
+        .filter(|f| f.normal.dot(skip) <= 1.0 - 1e-9)
+        .map(|f| (f.normal, f.offset));
+    clip_by(poly, planes, eps)
+}
+
+/// The part of polygon `poly` behind every plane (n, d) (n·x ≤ d, to `eps`); empty once fewer
+/// than three corners are left.
+fn clip_by(poly: &[Vec3], planes: impl Iterator<Item = (Vec3, Real)>, eps: Real) -> Vec<Vec3> {
     let mut out = poly.to_vec();
-    for f in &q.faces {
-        if f.normal.dot(skip) > 1.0 - 1e-9 {
-            continue;
-        }
-        let s: Vec<Real> = out.iter().map(|x| f.normal.dot(*x) - f.offset).collect();
-        let mut next = Vec::with_capacity(out.len() + 1);
-        for i in 0..out.len() {
-            let j = (i + 1) % out.len();
-            if s[i] <= eps {
-                next.push(out[i]);
-            }
-            if (s[i] < -eps && s[j] > eps) || (s[i] > eps && s[j] < -eps) {
-                next.push(out[i] + (out[j] - out[i]) * (s[i] / (s[i] - s[j])));
-            }
-        }
-        out = next;
+    for (n, d) in planes {
+        let s: Vec<Real> = out.iter().map(|x| n.dot(*x) - d).collect();
+        out = behind(&out, &s, eps);
         if out.len() < 3 {
             return Vec::new();
         }
@@ -120,27 +118,12 @@ fn polygon_area(poly: &[Vec3], n: Vec3) -> Real {
 /// posed by (`q`, `t`) in that frame with positive area: the polygon is clipped by `other`'s
 /// face planes.
 fn crosses(poly: &[Vec3], other: &ConvexPolyhedron, (q, t): (Quat, Vec3), eps: Real) -> bool {
-    let mut out = poly.to_vec();
     let n = (poly[1] - poly[0]).cross(poly[2] - poly[0]).normalize_or_zero();
-    for f in &other.faces {
-        let (fnrm, off) = (q * f.normal, f.offset + (q * f.normal).dot(t));
-        let s: Vec<Real> = out.iter().map(|x| fnrm.dot(*x) - off).collect();
-        let mut next = Vec::with_capacity(out.len() + 1);
-        for i in 0..out.len() {
-            let j = (i + 1) % out.len();
-            if s[i] <= 0.0 {
-                next.push(out[i]);
-            }
-            if (s[i] < 0.0 && s[j] > 0.0) || (s[i] > 0.0 && s[j] < 0.0) {
-                next.push(out[i] + (out[j] - out[i]) * (s[i] / (s[i] - s[j])));
-            }
-        }
-        out = next;
-        if out.len() < 3 {
-            return false;
-        }
-    }
-    polygon_area(&out, n) > eps * eps
+    let planes = other.faces.iter().map(|f| {
+        let fnrm = q * f.normal;
+        (fnrm, f.offset + fnrm.dot(t))
+    });
+    polygon_area(&clip_by(poly, planes, 0.0), n) > eps * eps
 }
 
 /// The overlap regions of A (in its frame) and B posed by (`q`, `t`): B's point p lands at

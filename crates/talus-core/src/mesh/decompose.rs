@@ -208,24 +208,27 @@ fn box_cell(lo: Vec3, hi: Vec3) -> Cell {
 
 /// Splits the convex polygon `poly` (signed distances `s`) into its parts behind and in front.
 fn split_polygon(poly: &[Vec3], s: &[Real], eps: Real) -> (Vec<Vec3>, Vec<Vec3>) {
-    let (mut back, mut front) = (Vec::new(), Vec::new());
+    let neg: Vec<Real> = s.iter().map(|v| -v).collect();
+    (behind(poly, s, eps), behind(poly, &neg, eps))
+}
+
+/// The part of the convex polygon `poly` behind a plane, from its corners' signed distances
+/// `s`: the corners with s ≤ `eps`, and a new corner where an edge crosses from beyond −`eps`
+/// to beyond `eps` (or back).
+pub(crate) fn behind(poly: &[Vec3], s: &[Real], eps: Real) -> Vec<Vec3> {
+    let mut out = Vec::with_capacity(poly.len() + 1);
     let n = poly.len();
     for i in 0..n {
         let (a, b) = (poly[i], poly[(i + 1) % n]);
         let (sa, sb) = (s[i], s[(i + 1) % n]);
         if sa <= eps {
-            back.push(a);
-        }
-        if sa >= -eps {
-            front.push(a);
+            out.push(a);
         }
         if (sa < -eps && sb > eps) || (sa > eps && sb < -eps) {
-            let x = a + (b - a) * (sa / (sa - sb));
-            back.push(x);
-            front.push(x);
+            out.push(a + (b - a) * (sa / (sa - sb)));
         }
     }
-    (back, front)
+    out
 }
 
 /// The part of the convex cell behind the plane p (n·x ≤ d), closed by the cap in the plane;

@@ -7,8 +7,10 @@
 //! Talus stores `q_body = q_file · body_to_file`, which maps body-frame vectors into the world.
 
 use crate::geometry::convex::{ConvexPolyhedron, HullGap};
+use crate::geometry::nonconvex::Parts;
 use crate::mesh::mass::mass_properties;
 use crate::mesh::TriMesh;
+use crate::wall::MeshWall;
 use crate::{Quat, Real, Vec3};
 use std::sync::Arc;
 
@@ -38,6 +40,52 @@ pub struct MeshShape {
     pub hull_gap: Option<HullGap>,
     /// Why `convex` is `None` (how far from convex the mesh is, and where, in the file frame).
     pub not_convex: Option<String>,
+    /// A shape that is not convex: its exact convex decomposition and its surface prepared
+    /// for sphere contacts, both in the body frame (`None` for convex shapes, or when the
+    /// decomposition failed: `not_convex` then says why).
+    pub nonconvex: Option<Arc<NonConvex>>,
+}
+
+/// What the contacts of a non-convex body read, prepared once per shape.
+#[derive(Clone, Debug)]
+pub struct NonConvex {
+    /// Disjoint convex parts whose union is the body, with the faces neighbouring parts share
+    /// (`mesh::decompose`, `geometry::nonconvex`): the volumetric contacts.
+    pub parts: Parts,
+    /// The surface with its bounding-box tree and active edges and corners
+    /// (`geometry::sphere_trimesh`): sphere contacts, as on a wall mesh.
+    pub surface: MeshWall,
+    /// Volume of the slivers the decomposition dropped (thinner than its tolerance).
+    pub dropped_volume: Real,
+}
+
+impl PartialEq for NonConvex {
+    /// Derived data of the body mesh (which `MeshShape` compares): equal when the parts are.
+    fn eq(&self, other: &Self) -> bool {
+        self.parts.parts == other.parts.parts
+    }
+}
+
+impl NonConvex {
+    /// Decomposes the body-frame mesh `body_mesh`; `Err` says why it could not be.
+    pub fn new(body_mesh: &TriMesh) -> Result<Self, String> {
+        let d = crate::mesh::decompose::decompose(body_mesh)?;
+        let dropped_volume = d.dropped_volume;
+        Ok(NonConvex {
+            parts: Parts::new(d),
+            surface: MeshWall::new(body_mesh, crate::geometry::sphere_trimesh::CURVATURE),
+            dropped_volume,
+        })
+    }
+
+    /// Every length × `s` (the body mesh `scaled_mesh` is the shape's, already scaled).
+    fn scaled(&self, s: Real, scaled_mesh: &TriMesh) -> Self {
+        NonConvex {
+            parts: self.parts.scaled(s),
+            surface: MeshWall::new(scaled_mesh, crate::geometry::sphere_trimesh::CURVATURE),
+            dropped_volume: self.dropped_volume * s * s * s,
+        }
+    }
 }
 
 impl MeshShape {
@@ -60,15 +108,29 @@ impl MeshShape {
         let bounding_radius = body_mesh.bounding_radius(Vec3::ZERO);
         // the gap's positions are reported in the file's frame, where the user can find them
         let to_file = |v: Vec3| body_to_file * v + c;
-        let (convex, hull_gap, not_convex) = match ConvexPolyhedron::from_mesh_within(&body_mesh, precision) {
+        let (convex, hull_gap, mut not_convex) = match ConvexPolyhedron::from_mesh_within(&body_mesh, precision) {
             Ok((p, gap)) => (Some(p), gap.map(|g| g.mapped(to_file)), None),
             Err(mut e) => {
                 e.gap = e.gap.map(|g| Box::new(g.mapped(to_file)));
                 (None, None, Some(e.describe()))
             }
         };
+        let nonconvex = match convex {
+            Some(_) => None,
+            None => match NonConvex::new(&body_mesh) {
+                Ok(n) => Some(Arc::new(n)),
+                Err(why) => {
+                    not_convex = Some(format!(
+                        "{}; its convex decomposition failed: {why}",
+                        not_convex.unwrap_or_default()
+                    ));
+                    None
+                }
+            },
+        };
         MeshShape {
             convex,
+            nonconvex,
             hull_gap,
             not_convex,
             body_mesh,
@@ -85,8 +147,10 @@ impl MeshShape {
     /// origin): volume × s³, inertia per unit density × s⁵, the same principal axes and the
     /// same contact geometry, scaled.
     pub fn scaled(&self, s: Real) -> Self {
+        let body_mesh = self.body_mesh.map(|v| v * s);
         MeshShape {
-            body_mesh: self.body_mesh.map(|v| v * s),
+            nonconvex: self.nonconvex.as_ref().map(|n| Arc::new(n.scaled(s, &body_mesh))),
+            body_mesh,
             volume: self.volume * s * s * s,
             unit_inertia: self.unit_inertia * s.powi(5),
             file_centroid: self.file_centroid * s,

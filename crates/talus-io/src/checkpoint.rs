@@ -31,14 +31,16 @@ use talus_core::contact::History;
 use talus_core::insert::StreamState;
 use talus_core::particles::Particles;
 use talus_core::simulation::monitor::Monitor;
-use talus_core::simulation::state::{NeighborState, PairContact, WallContact};
+use talus_core::simulation::state::{NeighborState, PairContact, RegionContact, WallContact};
 use talus_core::simulation::{InsertionState, Instability, RunCounters, SimState};
 use talus_core::{Quat, Vec3};
 
 /// The first bytes of every checkpoint file.
 pub const MAGIC: [u8; 8] = *b"TALUSCKP";
-/// The format version this Talus writes and reads.
-pub const VERSION: u32 = 1;
+/// The format version this Talus writes; it reads this one and [`VERSION_1`].
+pub const VERSION: u32 = 2;
+/// The first version (no contact regions: written before non-convex bodies), still read.
+pub const VERSION_1: u32 = 1;
 /// Bytes before the payload: magic, version, payload length, checksum.
 pub const HEADER_LEN: usize = 8 + 4 + 8 + 8;
 /// The directory of a run directory that holds its checkpoints.
@@ -192,6 +194,7 @@ pub fn decode(bytes: &[u8]) -> Result<Checkpoint, DecodeError> {
     let mut h = Reader {
         b: bytes,
         at: MAGIC.len(),
+        version: VERSION,
     };
     let damaged = |m: String| DecodeError::Damaged(m);
     let version = h.u32().map_err(|_| {
@@ -200,7 +203,7 @@ pub fn decode(bytes: &[u8]) -> Result<Checkpoint, DecodeError> {
             bytes.len()
         ))
     })?;
-    if version != VERSION {
+    if version != VERSION && version != VERSION_1 {
         return Err(DecodeError::Version(version));
     }
     let (len, sum) = match (h.u64(), h.u64()) {
@@ -227,7 +230,11 @@ pub fn decode(bytes: &[u8]) -> Result<Checkpoint, DecodeError> {
     if crc64(payload) != sum {
         return Err(damaged("corrupt: the checksum of its data does not match".into()));
     }
-    let mut r = Reader { b: payload, at: 0 };
+    let mut r = Reader {
+        b: payload,
+        at: 0,
+        version,
+    };
     let c = (|| {
         Ok(Checkpoint {
             talus_version: r.str()?,
@@ -266,7 +273,7 @@ pub fn read(path: &Path) -> Result<Checkpoint, InputError> {
         ),
         DecodeError::Version(v) => err(
             format!(
-                "checkpoint format version {v}; this Talus ({}) reads version {VERSION}",
+                "checkpoint format version {v}; this Talus ({}) reads versions {VERSION_1} and {VERSION}",
                 env!("CARGO_PKG_VERSION")
             ),
             &format!("resume it with the Talus that wrote it, or {rerun}"),
@@ -322,6 +329,8 @@ impl Writer {
 struct Reader<'a> {
     b: &'a [u8],
     at: usize,
+    /// The format version being read.
+    version: u32,
 }
 
 type R<T> = Result<T, String>;
@@ -401,6 +410,8 @@ impl Reader<'_> {
 const PARTICLE_BYTES: usize = 8 + 72 + 32 + 48 + 16 + 8 + 2 + 96;
 const PAIR_BYTES: usize = 16 + 4 + 48 + 2 + 4;
 const WALL_BYTES: usize = 8 + 4 + 4 + 48 + 1;
+/// One contact region without its tags: flag, entry, tag count, history.
+const REGION_BYTES: usize = 1 + 4 + 8 + 48;
 /// One stream: generator state, batches, owed, inserted, mass, blocked, dropped.
 const STREAM_BYTES: usize = 32 + 6 * 8;
 
@@ -616,6 +627,7 @@ fn put_neighbors(w: &mut Writer, nb: &NeighborState) {
         last_build,
         pairs,
         walls,
+        regions,
     } = nb;
     w.len(x_hold.len());
     x_hold.iter().for_each(|&x| w.v3(x));
@@ -655,6 +667,23 @@ fn put_neighbors(w: &mut Writer, nb: &NeighborState) {
         w.history(history);
         w.bool(*active);
     }
+    w.len(regions.len());
+    for c in regions {
+        let RegionContact {
+            wall,
+            entry,
+            tags,
+            history,
+        } = c;
+        w.bool(*wall);
+        w.u32(*entry);
+        w.len(tags.len());
+        for t in tags {
+            w.u32(t[0]);
+            w.u32(t[1]);
+        }
+        w.history(history);
+    }
 }
 
 fn get_neighbors(r: &mut Reader) -> R<NeighborState> {
@@ -681,6 +710,18 @@ fn get_neighbors(r: &mut Reader) -> R<NeighborState> {
                 active: r.bool()?,
             })
         })?,
+        regions: if r.version == VERSION_1 {
+            Vec::new()
+        } else {
+            r.list("the contact regions", REGION_BYTES, |r| {
+                Ok(RegionContact {
+                    wall: r.bool()?,
+                    entry: r.u32()?,
+                    tags: r.list("a region's tags", 8, |r| Ok([r.u32()?, r.u32()?]))?,
+                    history: r.history()?,
+                })
+            })?
+        },
     })
 }
 

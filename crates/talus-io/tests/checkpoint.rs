@@ -12,8 +12,17 @@ use talus_core::simulation::Instability;
 use talus_core::{Simulation, Vec3};
 use talus_io::checkpoint::{self, Checkpoint, DecodeError, OutputPosition, HEADER_LEN, VERSION};
 
-/// `n` particles (icosahedra with `mesh`) dropped into a box of planes, run `steps`.
-fn settled(mesh: bool, n: usize, steps: u64) -> Simulation {
+/// What [`settled`] pours.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Kind {
+    Spheres,
+    Icosahedra,
+    /// U-shaped prisms: non-convex, contacts with several regions.
+    Us,
+}
+
+/// `n` particles dropped into a box of planes, run `steps`.
+fn settled(kind: Kind, n: usize, steps: u64) -> Simulation {
     let mut b = SceneBuilder::new(Settings::new(1e-5).with_gravity(Vec3::new(0.0, -9.81, 0.0)));
     let glass = b.material("glass", 2500.0, 1e7, 0.3);
     b.default_interaction(Interaction {
@@ -21,11 +30,16 @@ fn settled(mesh: bool, n: usize, steps: u64) -> Simulation {
         friction: 0.4,
         rolling_friction: 0.0,
     });
-    let shape = if mesh {
-        let ico = talus_core::mesh::primitives::icosphere(0, 0.006);
-        b.mesh_shape("ico", Arc::new(MeshShape::new(&ico, 4.0)))
-    } else {
-        b.sphere_shape("ball", 0.01)
+    let shape = match kind {
+        Kind::Icosahedra => {
+            let ico = talus_core::mesh::primitives::icosphere(0, 0.006);
+            b.mesh_shape("ico", Arc::new(MeshShape::new(&ico, 4.0)))
+        }
+        Kind::Us => {
+            let u = talus_core::mesh::primitives::u_prism(1.0).map(|v| v * 0.0025);
+            b.mesh_shape("u", Arc::new(MeshShape::new(&u, 4.0)))
+        }
+        Kind::Spheres => b.sphere_shape("ball", 0.01),
     };
     b.plane_wall("floor", Vec3::ZERO, Vec3::Y, glass);
     b.plane_wall("left", Vec3::ZERO, Vec3::X, glass);
@@ -68,14 +82,27 @@ fn checkpoint_of(sim: &Simulation) -> Checkpoint {
 
 #[test]
 fn a_checkpoint_reads_back_with_the_same_bits() {
-    for mesh in [false, true] {
-        let sim = settled(mesh, if mesh { 20 } else { 40 }, 2500);
+    for kind in [Kind::Spheres, Kind::Icosahedra, Kind::Us] {
+        let mesh = kind != Kind::Spheres;
+        let (n, steps) = match kind {
+            Kind::Spheres => (40, 2500),
+            Kind::Icosahedra => (20, 2500),
+            Kind::Us => (30, 8000),
+        };
+        let sim = settled(kind, n, steps);
         let mut c = checkpoint_of(&sim);
         let nb = c.state.neighbors.as_ref().unwrap();
-        assert!(nb.pairs.iter().any(|p| p.active), "mesh {mesh}: no pair in contact");
-        assert!(nb.walls.iter().any(|w| w.active), "mesh {mesh}: no wall contact");
-        if mesh {
+        assert!(nb.pairs.iter().any(|p| p.active), "{kind:?}: no pair in contact");
+        assert!(nb.walls.iter().any(|w| w.active), "{kind:?}: no wall contact");
+        if kind == Kind::Icosahedra {
             assert!(nb.pairs.iter().any(|p| p.witness != 0), "no remembered face");
+        }
+        if kind == Kind::Us {
+            assert!(
+                nb.regions.iter().any(|r| !r.wall) && nb.regions.iter().any(|r| r.wall),
+                "contact regions of pairs and walls: {:?}",
+                nb.regions
+            );
         }
         c.state.instability = Some(Instability {
             step: 7,
@@ -87,24 +114,20 @@ fn a_checkpoint_reads_back_with_the_same_bits() {
         c.state.particles.ext_force[0] = Vec3::new(-0.0, f64::from_bits(0x7ff8_0000_0000_0123), 1e-300);
         let bytes = checkpoint::encode(&c);
         let back = checkpoint::decode(&bytes).unwrap();
-        assert_eq!(
-            checkpoint::encode(&back),
-            bytes,
-            "mesh {mesh}: a second encoding differs"
-        );
+        assert_eq!(checkpoint::encode(&back), bytes, "{kind:?}: a second encoding differs");
         let f = back.state.particles.ext_force[0];
         assert_eq!(f.y.to_bits(), 0x7ff8_0000_0000_0123);
         assert!(f.x.is_sign_negative());
         c.state.particles.ext_force[0] = Vec3::ZERO;
         let mut back = back;
         back.state.particles.ext_force[0] = Vec3::ZERO;
-        assert_eq!(back, c, "mesh {mesh}");
+        assert_eq!(back, c, "{kind:?}");
     }
 }
 
 #[test]
 fn every_truncation_and_every_flipped_byte_is_refused() {
-    let sim = settled(true, 4, 200);
+    let sim = settled(Kind::Us, 4, 200);
     let bytes = checkpoint::encode(&checkpoint_of(&sim));
     for len in 0..bytes.len() {
         let e = checkpoint::decode(&bytes[..len]).unwrap_err();
@@ -134,7 +157,7 @@ fn every_truncation_and_every_flipped_byte_is_refused() {
 /// bad counts, flags and text are errors, and nothing is allocated beyond the file.
 #[test]
 fn a_consistent_checksum_over_impossible_contents_is_refused() {
-    let sim = settled(false, 3, 10);
+    let sim = settled(Kind::Spheres, 3, 10);
     let bytes = checkpoint::encode(&checkpoint_of(&sim));
     let reseal = |mut b: Vec<u8>| {
         let sum = checkpoint::crc64(&b[HEADER_LEN..]);

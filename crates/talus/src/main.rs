@@ -148,7 +148,7 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Overlap region of B posed against A (both convex, in their file frames), as the contact model sees it.
+    /// Overlap regions of B posed against A (in their file frames; convex or not), as the contact model sees them.
     Overlap {
         /// A: an STL file, or plane:nx,ny,nz,d (the half-space n·x < d is solid).
         #[arg(value_parser = shape_cmd::parse_overlap_a)]

@@ -3,6 +3,8 @@
 
 use std::path::Path;
 use talus_core::geometry::convex::{overlap_convex, overlap_halfspace, ClipScratch, ConvexPolyhedron};
+use talus_core::geometry::nonconvex::{halfspace_regions, overlap_regions, Parts, View};
+use talus_core::mesh::decompose::decompose;
 use talus_core::mesh::lambda::{volume_fractions, Grid};
 use talus_core::mesh::mass::mass_properties;
 use talus_core::mesh::TriMesh;
@@ -116,8 +118,8 @@ enum Convexity {
     Exact(usize),
     /// Convex to the file's precision: the hull's faces and the gap.
     Hull(usize, String),
-    /// Not convex: why, and how far.
-    No(String),
+    /// Not convex: why, and how far; the parts of its convex decomposition (or why it failed).
+    No(String, Result<usize, String>),
 }
 
 impl Convexity {
@@ -125,7 +127,7 @@ impl Convexity {
         match ConvexPolyhedron::from_mesh_within(mesh, precision) {
             Ok((p, None)) => Convexity::Exact(p.faces.len()),
             Ok((p, Some(gap))) => Convexity::Hull(p.faces.len(), gap.describe()),
-            Err(e) => Convexity::No(e.describe()),
+            Err(e) => Convexity::No(e.describe(), decompose(mesh).map(|d| d.parts.len())),
         }
     }
 
@@ -133,7 +135,10 @@ impl Convexity {
         match self {
             Convexity::Exact(f) => serde_json::json!({"status": "exact", "faces": f}),
             Convexity::Hull(f, why) => serde_json::json!({"status": "to_file_precision", "faces": f, "detail": why}),
-            Convexity::No(why) => serde_json::json!({"status": "no", "detail": why}),
+            Convexity::No(why, Ok(n)) => serde_json::json!({"status": "no", "detail": why, "parts": n}),
+            Convexity::No(why, Err(e)) => {
+                serde_json::json!({"status": "no", "detail": why, "parts": null, "decomposition_error": e})
+            }
         }
     }
 
@@ -143,7 +148,10 @@ impl Convexity {
             Convexity::Hull(f, why) => {
                 format!("to the file's precision ({why}); contacts use its convex hull ({f} faces)")
             }
-            Convexity::No(why) => format!("no ({why}); mesh particles need convex shapes"),
+            Convexity::No(why, Ok(n)) => format!("no ({why}); contacts use its exact convex decomposition ({n} parts)"),
+            Convexity::No(why, Err(e)) => {
+                format!("no ({why}); its convex decomposition failed ({e}): it cannot be a particle")
+            }
         }
     }
 }
@@ -328,9 +336,26 @@ pub fn parse_overlap_a(s: &str) -> Result<OverlapA, String> {
     }
 }
 
+/// A body as the contact model sees it: a convex polyhedron, or the convex parts of a
+/// non-convex mesh.
+enum Body {
+    Convex(ConvexPolyhedron),
+    Parts(Parts),
+}
+
+impl Body {
+    fn view(&self) -> View<'_> {
+        match self {
+            Body::Convex(c) => View::convex(c),
+            Body::Parts(p) => p.view(),
+        }
+    }
+}
+
 /// The mesh as a convex polyhedron (its hull when it is convex only to the file's precision,
-/// with a warning); exit code 2 when it is not convex.
-fn convex(path: &Path, (mesh, precision): &(TriMesh, f64)) -> Result<ConvexPolyhedron, u8> {
+/// with a warning), else as its exact convex decomposition; exit code 2 when neither can be
+/// made.
+fn body(path: &Path, (mesh, precision): &(TriMesh, f64)) -> Result<Body, u8> {
     match ConvexPolyhedron::from_mesh_within(mesh, *precision) {
         Ok((p, gap)) => {
             if let Some(gap) = gap {
@@ -340,16 +365,19 @@ fn convex(path: &Path, (mesh, precision): &(TriMesh, f64)) -> Result<ConvexPolyh
                     gap.describe()
                 );
             }
-            Ok(p)
+            Ok(Body::Convex(p))
         }
-        Err(why) => {
-            errln!(
-                "error: {}: {}\n  fix: talus overlap and the contact model need convex shapes",
-                path.display(),
-                why.describe()
-            );
-            Err(2)
-        }
+        Err(why) => match decompose(mesh) {
+            Ok(d) => Ok(Body::Parts(Parts::new(d))),
+            Err(e) => {
+                errln!(
+                    "error: {}: {}, and its convex decomposition failed: {e}\n  fix: check that the mesh is closed, outward and not self-intersecting",
+                    path.display(),
+                    why.describe()
+                );
+                Err(2)
+            }
+        },
     }
 }
 
@@ -358,7 +386,7 @@ pub fn overlap(a: &OverlapA, b_path: &Path, scale: f64, translate: Vec3, rotate:
         Ok(m) => m,
         Err(c) => return c,
     };
-    let b = match convex(b_path, &b_file) {
+    let b = match body(b_path, &b_file) {
         Ok(c) => c,
         Err(c) => return c,
     };
@@ -367,27 +395,48 @@ pub fn overlap(a: &OverlapA, b_path: &Path, scale: f64, translate: Vec3, rotate:
     let t = c + translate - rotate * c;
     // (volume, centroid, vector area S from B toward A), all in the common (A's file) frame
     let scratch = &mut ClipScratch::default();
-    let region = match a {
+    let found: Vec<(f64, Vec3, Vec3)> = match a {
         OverlapA::Plane(n, d) => {
             let inv = rotate.inverse();
-            overlap_halfspace(&b, inv * *n, *d - n.dot(t), scratch)
-                .map(|o| (o.volume, rotate * o.centroid + t, rotate * o.area_vector))
+            let (n_b, d_b) = (inv * *n, *d - n.dot(t));
+            match &b {
+                Body::Convex(b) => overlap_halfspace(b, n_b, d_b, scratch)
+                    .map(|o| (o.volume, o.centroid, o.area_vector))
+                    .into_iter()
+                    .collect::<Vec<_>>(),
+                Body::Parts(_) => halfspace_regions(b.view(), n_b, d_b, scratch)
+                    .into_iter()
+                    .map(|r| (r.volume, r.centroid, r.area_vector))
+                    .collect(),
+            }
+            .into_iter()
+            .map(|(v, c, s)| (v, rotate * c + t, rotate * s))
+            .collect()
         }
         OverlapA::Mesh(path) => {
             let a_file = match load_with_precision(path, scale) {
                 Ok(m) => m,
                 Err(c) => return c,
             };
-            let a = match convex(path, &a_file) {
+            let a = match body(path, &a_file) {
                 Ok(c) => c,
                 Err(c) => return c,
             };
             // S points from B into A (the force on A): the force on B is −S
-            overlap_convex(&a, &b, rotate, t, scratch).map(|o| (o.volume, o.centroid, -o.area_vector))
+            match (&a, &b) {
+                (Body::Convex(a), Body::Convex(b)) => overlap_convex(a, b, rotate, t, scratch)
+                    .map(|o| (o.volume, o.centroid, -o.area_vector))
+                    .into_iter()
+                    .collect(),
+                _ => overlap_regions(a.view(), b.view(), rotate, t, scratch)
+                    .into_iter()
+                    .map(|r| (r.volume, r.centroid, -r.area_vector))
+                    .collect(),
+            }
         }
     };
     // every region with volume, engulfed ones (no surface across, S = 0) included
-    let regions: Vec<_> = region.into_iter().filter(|r| r.0 > 0.0).collect();
+    let regions: Vec<_> = found.into_iter().filter(|r| r.0 > 0.0).collect();
     for (v, c, s) in &regions {
         let vals = [*v, c.x, c.y, c.z, s.x, s.y, s.z, s.length()];
         if let Err(code) = finite_outputs(b_path, "--scale or --translate", &vals) {

@@ -542,7 +542,7 @@ fn damaged_foreign_and_unfitting_checkpoints_are_refused_with_a_fix() {
         &bad("future.ckpt", &future),
         &out,
         &[],
-        &["format version 7", "reads version 1"],
+        &["format version 7", "reads versions 1 and 2"],
     );
     let mut rng = talus_core::rng::Rng::new(9);
     let noise: Vec<u8> = (0..4000).map(|_| (rng.next_u64() & 0xff) as u8).collect();

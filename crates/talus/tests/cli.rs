@@ -871,8 +871,53 @@ fn overlap_reports_the_exact_region_with_the_normal_from_a_toward_b() {
         let o = run(&args);
         assert_eq!(o.status.code(), Some(2), "{args:?}");
     }
+    // non-convex shapes: every region. A U 30 mm wide (prongs [0, 10] and [20, 30] mm in x,
+    // up to y = 30 mm, 10 mm deep) and a bar 40 mm long pressed 3 mm into both prong tops,
+    // reaching past the U's faces z = 0 and 10 mm: two regions, each 10 × 3 × 10 mm
+    let u = talus_core::mesh::primitives::u_prism(1.0).map(|v| v * 0.01);
+    let tris: Vec<[talus_core::Vec3; 3]> = (0..u.triangles.len()).map(|t| u.corners(t)).collect();
+    talus_io::stl::write_stl_binary(&d.join("u.stl"), &tris).unwrap();
+    std::fs::write(d.join("bar.stl"), box_stl(0.04, 0.01, 0.014, &[], false)).unwrap();
+    let (us, bar) = (d.join("u.stl"), d.join("bar.stl"));
+    let v = json(&[
+        "overlap",
+        us.to_str().unwrap(),
+        bar.to_str().unwrap(),
+        "--translate",
+        "-0.005,0.027,-0.002",
+        "--json",
+    ]);
+    let mut r = v["regions"].as_array().unwrap().clone();
+    assert_eq!(r.len(), 2, "{v}");
+    r.sort_by(|a, b| {
+        a["centroid"][0]
+            .as_f64()
+            .partial_cmp(&b["centroid"][0].as_f64())
+            .unwrap()
+    });
+    // the U's corners went through float32 (binary STL): 1e-6 relative
+    let near = |v: &serde_json::Value, want: f64, scale: f64| (v.as_f64().unwrap() - want).abs() < 1e-6 * scale;
+    for (reg, x) in r.iter().zip([0.005, 0.025]) {
+        assert!(
+            near(&reg["volume"], 3e-7, 3e-7) && near(&reg["area"], 1e-4, 1e-4),
+            "{v}"
+        );
+        assert!(
+            near(&reg["centroid"][0], x, 0.01) && near(&reg["centroid"][1], 0.0285, 0.01),
+            "{v}"
+        );
+        assert!(near(&reg["normal"][1], 1.0, 1.0), "force on B up: {v}");
+    }
+    let o = run(&[
+        "overlap",
+        us.to_str().unwrap(),
+        bar.to_str().unwrap(),
+        "--translate",
+        "-0.005,0.027,-0.002",
+    ]);
+    assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 2, "{o:?}");
+    // the scanned rock against the plane: a region, through its decomposition
     let rock = root().join("shapes/Rock.stl");
-    let o = run(&["overlap", c, rock.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("convex"), "{}", stderr(&o));
+    let v = json(&["overlap", "plane:0,0,1,0", rock.to_str().unwrap(), "--json"]);
+    assert!(!v["regions"].as_array().unwrap().is_empty(), "{v}");
 }

@@ -900,14 +900,15 @@ fn convex_meshes_exported_in_float32_are_accepted_and_dents_located() {
         }
     }
     assert!(hulls > 0, "no turned cube needed the hull: the test does not test it");
-    // a corner pushed in by 1 % of the diagonal: refused, saying how far and where
+    // a corner pushed in by 1 % of the diagonal: not convex, said with how far and where, and
+    // taken through its convex decomposition
     std::fs::write(d.join("dent.stl"), turned_cube_stl(10.0, 0.3, 0.01)).unwrap();
     std::fs::write(d.join("dent.toml"), scene("dent.stl")).unwrap();
     let o = run_in(&d, &["check", "dent.toml"]);
     let e = stderr(&o);
-    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert_eq!(o.status.code(), Some(0), "{e}");
     assert!(
-        e.contains("shapes.cube") && e.contains("not convex") && e.contains("of its size"),
+        e.contains("shape 'cube' is not convex") && e.contains("of its size") && e.contains("decomposition into"),
         "{e}"
     );
     // `talus mass` says it of the file before any scene is written
@@ -926,12 +927,8 @@ fn convex_meshes_exported_in_float32_are_accepted_and_dents_located() {
     assert!(statuses.iter().all(|s| s != "no"), "{statuses:?}");
     let o = run_in(&d, &["mass", "cube0.stl"]);
     assert!(String::from_utf8_lossy(&o.stdout).contains("convex = "), "{o:?}");
-    // and `talus overlap` says the same of the file
+    assert!(v["convex"]["parts"].as_u64().unwrap() >= 2, "{v}");
+    // and `talus overlap` takes it through its parts
     let o = run_in(&d, &["overlap", "plane:0,0,1,0", "dent.stl", "--scale", "0.001"]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(
-        stderr(&o).contains("not convex") && stderr(&o).contains(" at "),
-        "{}",
-        stderr(&o)
-    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }

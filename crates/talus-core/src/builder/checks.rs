@@ -42,9 +42,10 @@ pub fn coefficients(b: &SceneBuilder, parts: &[Part]) -> Vec<BuildError> {
         .collect()
 }
 
-/// The mesh contact model needs convex shapes (spheres and convex mesh particles mix). A shape
-/// convex only to its coordinates' precision draws a warning saying how far it lies
-/// inside the convex hull that stands for it.
+/// Every mesh shape in use is convex or has a convex decomposition (a mesh that is neither is
+/// refused with the reason). A shape convex only to its coordinates' precision draws a warning
+/// saying how far it lies inside the convex hull that stands for it; a decomposition that
+/// dropped slivers, one saying how much volume they held.
 pub fn shapes_supported(b: &SceneBuilder, parts: &[Part], warnings: &mut Vec<String>) -> Vec<BuildError> {
     let mut e = Vec::new();
     let stream_shapes: Vec<u32> = b
@@ -67,13 +68,29 @@ pub fn shapes_supported(b: &SceneBuilder, parts: &[Part], warnings: &mut Vec<Str
                     gap.describe()
                 ));
             }
-            if m.convex.is_none() {
+            if let Some(nc) = &m.nonconvex {
+                warnings.push(format!(
+                    "shape '{}' is not convex ({}); its contacts use its exact convex decomposition into {} parts",
+                    b.shape_names[si as usize],
+                    m.not_convex.as_deref().unwrap_or("the mesh is not convex"),
+                    nc.parts.parts.len()
+                ));
+                if nc.dropped_volume > 1e-9 * m.volume {
+                    warnings.push(format!(
+                        "shape '{}': its convex decomposition dropped slivers thinner than {:.0e} of its size, \
+                         {:.2e} of its volume; contacts there are not seen",
+                        b.shape_names[si as usize],
+                        crate::mesh::decompose::TOLERANCE,
+                        nc.dropped_volume / m.volume
+                    ));
+                }
+            } else if m.convex.is_none() {
                 let n = &b.shape_names[si as usize];
                 let why = m.not_convex.as_deref().unwrap_or("the mesh is not convex");
                 e.push(BuildError::new(
                     format!("shapes.{n}"),
-                    format!("shape '{n}': {why}; the volumetric contact model supports convex shapes only"),
-                    "use a convex mesh (e.g. its convex hull); contacts of non-convex particles are planned",
+                    format!("shape '{n}': {why}"),
+                    "check the mesh (closed, outward, not self-intersecting), or use its convex hull",
                 ));
             }
         }
@@ -259,13 +276,17 @@ fn mesh_contact_time(sim: &Simulation) -> Real {
         let Shape::Mesh(m) = &sim.shapes()[p.shape[i] as usize] else {
             continue;
         };
-        let Some(cv) = &m.convex else { continue };
         let mass = p.mass[i];
-        let l_min = cv
-            .faces
-            .iter()
-            .map(|fc| fc.offset.abs())
-            .fold(Real::INFINITY, Real::min);
+        // the nearest face plane to the centre of mass; a non-convex body's face planes may
+        // pass near it, and its contacts' lever is then taken as half its equivalent radius
+        let l_min = match &m.convex {
+            Some(cv) => cv
+                .faces
+                .iter()
+                .map(|fc| fc.offset.abs())
+                .fold(Real::INFINITY, Real::min),
+            None => 0.5 * m.equivalent_radius(),
+        };
         let a_max = std::f64::consts::PI * m.bounding_radius * m.bounding_radius;
         let mi = p.material[i] as usize;
         let k_pair = sim.pair_params().get(mi, mi).yeff * a_max / (m.curvature_factor * l_min / 2.0);

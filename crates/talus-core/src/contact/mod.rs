@@ -2,6 +2,7 @@
 //! contact's own history. One file per law.
 
 pub mod hertz_mindlin;
+pub mod regions;
 pub mod rolling;
 pub mod volumetric;
 
@@ -69,4 +70,16 @@ pub struct PairForce {
     pub torque_i: Vec3,
     /// Torque on body j [N m].
     pub torque_j: Vec3,
+}
+
+impl PairForce {
+    /// The same contact seen with the bodies' roles exchanged.
+    #[inline]
+    pub fn swapped(self) -> Self {
+        PairForce {
+            force: -self.force,
+            torque_i: self.torque_j,
+            torque_j: self.torque_i,
+        }
+    }
 }

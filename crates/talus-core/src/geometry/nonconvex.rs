@@ -8,10 +8,10 @@
 //! that two parts of B share is crossed by A from both sides within one region and cancels, and
 //! A's own faces carry no weight in S (docs/volumetric-model.md, "Geometry of one contact").
 //!
-//! Not yet wired into the contact model: the regions' identity from step to step and their
-//! tangential histories come next.
+//! Each region is one contact of the volumetric law; its identity from step to step is the set
+//! of part pairs it covers (`contact::regions`).
 
-use crate::geometry::convex::{overlap_convex, ClipScratch, ConvexPolyhedron, Face};
+use crate::geometry::convex::{overlap_convex, overlap_halfspace, ClipScratch, ConvexPolyhedron, Face, Overlap};
 use crate::mesh::decompose::{behind, ConvexParts};
 use crate::{Quat, Real, Vec3};
 
@@ -20,9 +20,8 @@ use crate::{Quat, Real, Vec3};
 pub struct Parts {
     /// The parts, in the body's frame.
     pub parts: Vec<ConvexPolyhedron>,
-    /// (part i, part k, the polygon they share, seen from i: counter-clockwise about i's
-    /// outward normal), i < k.
-    pub shared: Vec<(u32, u32, Vec<Vec3>)>,
+    /// The faces neighbouring parts share.
+    pub shared: Vec<Shared>,
 }
 
 /// One connected region of the overlap.
@@ -35,7 +34,30 @@ pub struct Region {
     /// Vector area S of B's surface inside A in this region, pointing from B into A.
     pub area_vector: Vec3,
     /// The part pairs (of A, of B) that make it, ascending.
-    pub pairs: Vec<(u32, u32)>,
+    pub pairs: Vec<[u32; 2]>,
+}
+
+/// A face two parts share: (part i, part k, the polygon, counter-clockwise about i's outward
+/// normal), i < k.
+pub type Shared = (u32, u32, Vec<Vec3>);
+
+/// A body's parts as the region code reads them (a convex body is its one part).
+#[derive(Clone, Copy, Debug)]
+pub struct View<'a> {
+    /// The parts, in the body's frame.
+    pub parts: &'a [ConvexPolyhedron],
+    /// The faces neighbouring parts share.
+    pub shared: &'a [Shared],
+}
+
+impl<'a> View<'a> {
+    /// A convex body as its one part.
+    pub fn convex(p: &'a ConvexPolyhedron) -> Self {
+        View {
+            parts: std::slice::from_ref(p),
+            shared: &[],
+        }
+    }
 }
 
 impl Parts {
@@ -69,6 +91,31 @@ impl Parts {
             }
         }
         Parts { parts, shared }
+    }
+
+    /// The parts as the region code reads them.
+    pub fn view(&self) -> View<'_> {
+        View {
+            parts: &self.parts,
+            shared: &self.shared,
+        }
+    }
+
+    /// Every length × `s` > 0.
+    pub fn scaled(&self, s: Real) -> Self {
+        Parts {
+            parts: self.parts.iter().map(|p| p.scaled(s)).collect(),
+            shared: self
+                .shared
+                .iter()
+                .map(|(i, k, poly)| (*i, *k, poly.iter().map(|v| *v * s).collect()))
+                .collect(),
+        }
+    }
+
+    /// Largest distance from the body's origin to a point of a part.
+    pub fn origin_radius(&self) -> Real {
+        self.parts.iter().map(|p| p.origin_radius).fold(0.0, Real::max)
     }
 }
 
@@ -129,16 +176,16 @@ fn crosses(poly: &[Vec3], other: &ConvexPolyhedron, (q, t): (Quat, Vec3), eps: R
 /// The overlap regions of A (in its frame) and B posed by (`q`, `t`): B's point p lands at
 /// q p + t in A's frame. Regions in ascending order of their first part pair; empty when the
 /// bodies do not overlap.
-pub fn overlap_regions(a: &Parts, b: &Parts, q: Quat, t: Vec3, scratch: &mut ClipScratch) -> Vec<Region> {
+pub fn overlap_regions(a: View, b: View, q: Quat, t: Vec3, scratch: &mut ClipScratch) -> Vec<Region> {
     let size = a
         .parts
         .iter()
-        .chain(&b.parts)
+        .chain(b.parts)
         .map(|p| p.bounding_radius)
         .fold(0.0, Real::max);
     let eps = 1e-10 * size;
     // the overlapping part pairs
-    let mut hits: Vec<((u32, u32), crate::geometry::convex::Overlap)> = Vec::new();
+    let mut hits: Vec<([u32; 2], Overlap)> = Vec::new();
     for (i, pa) in a.parts.iter().enumerate() {
         for (j, pb) in b.parts.iter().enumerate() {
             let cb = q * pb.centre + t;
@@ -146,49 +193,111 @@ pub fn overlap_regions(a: &Parts, b: &Parts, q: Quat, t: Vec3, scratch: &mut Cli
                 continue;
             }
             if let Some(o) = overlap_convex(pa, pb, q, t, scratch) {
-                hits.push(((i as u32, j as u32), o));
+                hits.push(([i as u32, j as u32], o));
             }
         }
     }
     // union–find over the hits, joined across shared faces
-    let mut parent: Vec<usize> = (0..hits.len()).collect();
-    fn find(p: &mut [usize], mut x: usize) -> usize {
-        while p[x] != x {
-            p[x] = p[p[x]];
-            x = p[x];
-        }
-        x
-    }
-    let index = |pair: (u32, u32)| hits.binary_search_by_key(&pair, |h| h.0).ok();
+    let mut uf = UnionFind::new(hits.len());
+    let index = |pair: [u32; 2]| hits.binary_search_by_key(&pair, |h| h.0).ok();
     let (qi, ti) = (q.inverse(), -(q.inverse() * t));
-    for (i, k, poly) in &a.shared {
-        for (h, &((hi, j), _)) in hits.iter().enumerate() {
+    for (i, k, poly) in a.shared {
+        for (h, &([hi, j], _)) in hits.iter().enumerate() {
             if hi != *i {
                 continue;
             }
-            let Some(other) = index((*k, j)) else { continue };
+            let Some(other) = index([*k, j]) else { continue };
             if crosses(poly, &b.parts[j as usize], (q, t), eps) {
-                let (x, y) = (find(&mut parent, h), find(&mut parent, other));
-                parent[x] = y;
+                uf.join(h, other);
             }
         }
     }
-    for (j, k, poly) in &b.shared {
-        for (h, &((i, hj), _)) in hits.iter().enumerate() {
+    for (j, k, poly) in b.shared {
+        for (h, &([i, hj], _)) in hits.iter().enumerate() {
             if hj != *j {
                 continue;
             }
-            let Some(other) = index((i, *k)) else { continue };
+            let Some(other) = index([i, *k]) else { continue };
             // the shared face in B's frame against A's part posed in B's frame
             if crosses(poly, &a.parts[i as usize], (qi, ti), eps) {
-                let (x, y) = (find(&mut parent, h), find(&mut parent, other));
-                parent[x] = y;
+                uf.join(h, other);
             }
         }
     }
+    gather(&hits, &mut uf)
+}
+
+/// The overlap regions of body A (in its frame) with the solid half-space {x : n·x < d}
+/// (`n` unit, in A's frame): each part's piece behind the plane (`convex::overlap_halfspace`,
+/// S its cap on the plane), joined where two parts share a face that reaches behind the
+/// plane with positive area. A region's S is the plane's section of the body there. Region
+/// pairs are (part, 0).
+pub fn halfspace_regions(a: View, n: Vec3, d: Real, scratch: &mut ClipScratch) -> Vec<Region> {
+    let size = a.parts.iter().map(|p| p.bounding_radius).fold(0.0, Real::max);
+    let eps = 1e-10 * size;
+    let mut hits = Vec::new();
+    for (i, pa) in a.parts.iter().enumerate() {
+        if n.dot(pa.centre) - d >= pa.bounding_radius {
+            continue;
+        }
+        if let Some(o) = overlap_halfspace(pa, n, d, scratch) {
+            hits.push(([i as u32, 0], o));
+        }
+    }
+    let mut uf = UnionFind::new(hits.len());
+    let index = |part: u32| hits.binary_search_by_key(&part, |h| h.0[0]).ok();
+    for (i, k, poly) in a.shared {
+        let (Some(x), Some(y)) = (index(*i), index(*k)) else {
+            continue;
+        };
+        let behind = clip_by(poly, std::iter::once((n, d)), 0.0);
+        if polygon_area3(&behind) > eps * eps {
+            uf.join(x, y);
+        }
+    }
+    gather(&hits, &mut uf)
+}
+
+/// Vector-area magnitude of a planar polygon.
+fn polygon_area3(poly: &[Vec3]) -> Real {
+    if poly.len() < 3 {
+        return 0.0;
+    }
+    let mut s = Vec3::ZERO;
+    for i in 1..poly.len() - 1 {
+        s += (poly[i] - poly[0]).cross(poly[i + 1] - poly[0]);
+    }
+    0.5 * s.length()
+}
+
+/// Disjoint sets over the hits of one overlap.
+struct UnionFind(Vec<usize>);
+
+impl UnionFind {
+    fn new(n: usize) -> Self {
+        UnionFind((0..n).collect())
+    }
+
+    fn find(&mut self, mut x: usize) -> usize {
+        while self.0[x] != x {
+            self.0[x] = self.0[self.0[x]];
+            x = self.0[x];
+        }
+        x
+    }
+
+    fn join(&mut self, a: usize, b: usize) {
+        let (x, y) = (self.find(a), self.find(b));
+        self.0[x] = y;
+    }
+}
+
+/// The regions of joined hits: volumes, first moments and vector areas summed over each set,
+/// in ascending order of each region's first pair.
+fn gather(hits: &[([u32; 2], Overlap)], uf: &mut UnionFind) -> Vec<Region> {
     let mut regions: Vec<(usize, Region)> = Vec::new();
     for (h, &(pair, o)) in hits.iter().enumerate() {
-        let root = find(&mut parent, h);
+        let root = uf.find(h);
         let r = match regions.iter_mut().find(|(r, _)| *r == root) {
             Some((_, r)) => r,
             None => {
@@ -218,26 +327,18 @@ pub fn overlap_regions(a: &Parts, b: &Parts, q: Quat, t: Vec3, scratch: &mut Cli
         .collect()
 }
 
-/// A convex body as its one part (the path convex shapes take through the region code).
-pub fn single(p: &ConvexPolyhedron) -> Parts {
-    Parts {
-        parts: vec![p.clone()],
-        shared: Vec::new(),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::mesh::decompose::{decompose, tests::u_shape};
     use crate::mesh::primitives::{cuboid, icosphere};
 
-    fn box_at(lo: Vec3, hi: Vec3) -> Parts {
+    fn box_at(lo: Vec3, hi: Vec3) -> ConvexPolyhedron {
         let mut m = cuboid(hi.x - lo.x, hi.y - lo.y, hi.z - lo.z);
         for v in &mut m.vertices {
             *v += lo;
         }
-        single(&ConvexPolyhedron::from_mesh(&m).unwrap())
+        ConvexPolyhedron::from_mesh(&m).unwrap()
     }
 
     /// A box pressed into both prongs of a U (outline (0,0) (3,0) (3,3) (2,3) (2,1) (1,1) (1,3)
@@ -254,7 +355,7 @@ mod tests {
         // the box [-0.5, 3.5] × [2.7, 4] × [0.2, 0.8]: 0.3 deep into each prong
         let b = box_at(Vec3::new(-0.5, 2.7, 0.2), Vec3::new(3.5, 4.0, 0.8));
         let sc = &mut ClipScratch::default();
-        let r = overlap_regions(&u, &b, Quat::IDENTITY, Vec3::ZERO, sc);
+        let r = overlap_regions(u.view(), View::convex(&b), Quat::IDENTITY, Vec3::ZERO, sc);
         assert_eq!(r.len(), 2, "{r:?}");
         let mut r = r;
         r.sort_by(|a, b| a.centroid.x.total_cmp(&b.centroid.x));
@@ -270,7 +371,7 @@ mod tests {
         }
         // moved down into the base (y < 1 under the gap): one region
         let b = box_at(Vec3::new(-0.5, 0.7, 0.2), Vec3::new(3.5, 4.0, 0.8));
-        let r = overlap_regions(&u, &b, Quat::IDENTITY, Vec3::ZERO, sc);
+        let r = overlap_regions(u.view(), View::convex(&b), Quat::IDENTITY, Vec3::ZERO, sc);
         assert_eq!(r.len(), 1, "{r:?}");
         // both prongs whole in y (1 to 3) and the base's top 0.3
         let want = 2.0 * (1.0 * 2.0 * 0.6) + 3.0 * 0.3 * 0.6;
@@ -291,7 +392,7 @@ mod tests {
         let q = Quat::from_axis_angle(Vec3::new(1.0, 2.0, 0.3).normalize(), 0.7);
         let t = Vec3::new(1.2, 0.4, -0.3);
         let direct = overlap_convex(&a, &b, q, t, sc).unwrap();
-        let r = overlap_regions(&single(&a), &single(&b), q, t, sc);
+        let r = overlap_regions(View::convex(&a), View::convex(&b), q, t, sc);
         assert_eq!(r.len(), 1);
         assert!((r[0].volume - direct.volume).abs() <= 1e-12 * direct.volume);
         assert!((r[0].centroid - direct.centroid).length() <= 1e-12);

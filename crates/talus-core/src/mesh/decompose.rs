@@ -423,35 +423,6 @@ pub(crate) mod tests {
 
     /// The U of outline (0,0) (3,0) (3,3) (2,3) (2,1) (1,1) (1,3) (0,3), 1 deep.
     pub(crate) fn u_shape() -> TriMesh {
-        let outline = [
-            (0.0, 0.0),
-            (3.0, 0.0),
-            (3.0, 3.0),
-            (2.0, 3.0),
-            (2.0, 1.0),
-            (1.0, 1.0),
-            (1.0, 3.0),
-            (0.0, 3.0),
-        ];
-        let n = outline.len() as u32;
-        let mut vertices = Vec::new();
-        for z in [0.0, 1.0] {
-            for (x, y) in outline {
-                vertices.push(Vec3::new(x, y, z));
-            }
-        }
-        // the outline's ear triangulation, bottom (seen from −z) and top
-        let ears = [[0, 1, 4], [1, 2, 4], [2, 3, 4], [0, 4, 5], [0, 5, 7], [5, 6, 7]];
-        let mut triangles = Vec::new();
-        for [a, b, c] in ears {
-            triangles.push([a, c, b]);
-            triangles.push([n + a, n + b, n + c]);
-        }
-        for i in 0..n {
-            let j = (i + 1) % n;
-            triangles.push([i, j, n + j]);
-            triangles.push([i, n + j, n + i]);
-        }
-        TriMesh { vertices, triangles }
+        crate::mesh::primitives::u_prism(1.0)
     }
 }

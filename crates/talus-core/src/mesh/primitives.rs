@@ -82,6 +82,42 @@ pub fn l_prism(dz: Real) -> TriMesh {
     TriMesh { vertices, triangles }
 }
 
+/// The U-shaped prism of outline (0,0) (3,0) (3,3) (2,3) (2,1) (1,1) (1,3) (0,3) (two prongs
+/// [0, 1]×[1, 3] and [2, 3]×[1, 3] on the base [0, 3]×[0, 1]), `dz` deep: 16 corners, the
+/// outline at z = 0 (indices 0 to 7) and at z = dz (8 to 15), 28 triangles, outward.
+pub fn u_prism(dz: Real) -> TriMesh {
+    let outline = [
+        (0.0, 0.0),
+        (3.0, 0.0),
+        (3.0, 3.0),
+        (2.0, 3.0),
+        (2.0, 1.0),
+        (1.0, 1.0),
+        (1.0, 3.0),
+        (0.0, 3.0),
+    ];
+    let n = outline.len() as u32;
+    let mut vertices = Vec::new();
+    for z in [0.0, dz] {
+        for (x, y) in outline {
+            vertices.push(Vec3::new(x, y, z));
+        }
+    }
+    // the outline's ear triangulation, bottom (seen from −z) and top
+    let ears = [[0, 1, 4], [1, 2, 4], [2, 3, 4], [0, 4, 5], [0, 5, 7], [5, 6, 7]];
+    let mut triangles = Vec::new();
+    for [a, b, c] in ears {
+        triangles.push([a, c, b]);
+        triangles.push([n + a, n + b, n + c]);
+    }
+    for i in 0..n {
+        let j = (i + 1) % n;
+        triangles.push([i, j, n + j]);
+        triangles.push([i, n + j, n + i]);
+    }
+    TriMesh { vertices, triangles }
+}
+
 /// The icosahedron subdivided `k` times (20·4^k triangles), every vertex on the sphere of radius
 /// `r` about the origin. Its corners are (0, ±1, ±φ) and their cyclic permutations, normalised:
 /// the coordinate axes are 2-fold symmetry axes and the coordinate planes mirror planes, which

@@ -7,6 +7,7 @@
 //! Histories travel across rebuilds keyed by particle ids, never by storage index.
 
 use super::{CellGrid, IntMap};
+use crate::contact::regions::RegionHist;
 use crate::contact::History;
 use crate::geometry::convex::NO_WITNESS;
 use crate::geometry::sphere_trimesh::TriGeo;
@@ -52,6 +53,12 @@ pub struct PairList {
     /// cross-block sums can be taken, once every block from `reach_from[b]` to b has done
     /// its own pairs.
     pub reach_from: Vec<u32>,
+    /// Pairs with a non-convex body: the contact's regions as of the last force evaluation
+    /// (`contact::regions`; empty out of contact). One per pair when [`Self::multi`] is set,
+    /// else empty.
+    pub regions: Vec<Vec<RegionHist>>,
+    /// The scene has non-convex bodies (the `regions` column is kept).
+    pub multi: bool,
     /// Particles per force block ([`block_size`]; 0 before the first build).
     block: usize,
 }
@@ -92,6 +99,11 @@ pub struct WallList {
     pub geo: Vec<TriGeo>,
     /// History of each entry.
     pub hist: Vec<History>,
+    /// A non-convex body against a plane: the contact's regions (as [`PairList::regions`]);
+    /// one per entry when [`Self::multi`] is set, else empty.
+    pub regions: Vec<Vec<RegionHist>>,
+    /// The scene has non-convex bodies.
+    pub multi: bool,
     /// In contact at the last force evaluation.
     pub active: Vec<bool>,
     /// Force and torque each entry put on its particle at the last force evaluation (zero out
@@ -114,6 +126,10 @@ pub type WallKey = (u64, u32, u32);
 pub struct SavedHistory {
     pairs: IntMap<PairKey, History>,
     walls: IntMap<WallKey, History>,
+    /// Several-region contacts of a pair (oriented from the lower id) or of a particle and a
+    /// plane.
+    pair_regions: IntMap<(u64, u64), Vec<RegionHist>>,
+    wall_regions: IntMap<(u64, u32), Vec<RegionHist>>,
 }
 
 impl PairList {
@@ -122,6 +138,18 @@ impl PairList {
     /// any (pairs meet through the nearest image).
     pub fn save(&self, p: &Particles, per: Option<&crate::math::Periodic>, saved: &mut SavedHistory) {
         saved.pairs.clear();
+        saved.pair_regions.clear();
+        for (k, r) in self.regions.iter().enumerate().filter(|(_, r)| !r.is_empty()) {
+            let [i, j] = self.pairs[k];
+            let (a, b) = (p.id[i as usize], p.id[j as usize]);
+            if a < b {
+                saved.pair_regions.insert((a, b), r.clone());
+            } else {
+                saved
+                    .pair_regions
+                    .insert((b, a), r.iter().map(RegionHist::flipped).collect());
+            }
+        }
         for (k, &[i, j]) in self.pairs.iter().enumerate() {
             if !self.touched[k] {
                 continue;
@@ -266,6 +294,17 @@ impl PairList {
         self.touched.clear();
         self.active.clear();
         self.active.resize(self.pairs.len(), false);
+        self.regions.clear();
+        if self.multi {
+            self.regions.extend(self.pairs.iter().map(|&[i, j]| {
+                let (a, b) = (p.id[i as usize], p.id[j as usize]);
+                match saved.pair_regions.get(&(a.min(b), a.max(b))) {
+                    Some(r) if a < b => r.clone(),
+                    Some(r) => r.iter().map(RegionHist::flipped).collect(),
+                    None => Vec::new(),
+                }
+            }));
+        }
         for &[i, j] in &self.pairs {
             let (a, b) = (p.id[i as usize], p.id[j as usize]);
             let h = if a < b {
@@ -300,6 +339,11 @@ impl PairList {
             self.touched.push(touched);
             self.active.push(active);
             self.witness.push(witness);
+        }
+        // the regions are restored by the caller
+        self.regions.clear();
+        if self.multi {
+            self.regions.resize(self.pairs.len(), Vec::new());
         }
         self.cut_sq.clear();
         self.cut_sq.extend(self.pairs.iter().map(|&[i, j]| {
@@ -363,6 +407,11 @@ impl WallList {
     /// Saves the histories of contacts active at the last force evaluation.
     pub fn save(&self, p: &Particles, saved: &mut SavedHistory) {
         saved.walls.clear();
+        saved.wall_regions.clear();
+        for (k, r) in self.regions.iter().enumerate().filter(|(_, r)| !r.is_empty()) {
+            let [i, w] = self.entries[k];
+            saved.wall_regions.insert((p.id[i as usize], w), r.clone());
+        }
         for (k, &[i, w]) in self.entries.iter().enumerate() {
             if self.active[k] {
                 saved.walls.insert((p.id[i as usize], w, self.feature[k]), self.hist[k]);
@@ -379,6 +428,7 @@ impl WallList {
         self.feature.clear();
         self.geo.clear();
         self.hist.clear();
+        self.regions.clear();
         self.active.clear();
         self.load.clear();
         self.start.clear();
@@ -393,6 +443,11 @@ impl WallList {
                     Wall::Plane { .. } => {
                         if wall.signed_distance(x) <= reach {
                             self.push(p, saved, i, w, 0, TriGeo::default());
+                            if let (Some(r), Some(last)) =
+                                (saved.wall_regions.get(&(p.id[i], w as u32)), self.regions.last_mut())
+                            {
+                                last.clone_from(r);
+                            }
                         }
                     }
                     Wall::Mesh { mesh, .. } if !p.rigid[i] && !p.fixed[i] => {
@@ -493,6 +548,9 @@ impl WallList {
     }
 
     fn push_entry(&mut self, i: usize, w: usize, feature: u32, geo: TriGeo, h: Option<History>) {
+        if self.multi {
+            self.regions.push(Vec::new());
+        }
         self.entries.push([i as u32, w as u32]);
         self.feature.push(feature);
         self.geo.push(geo);
@@ -530,6 +588,11 @@ impl WallList {
             self.feature.push(f);
             self.hist.push(h);
             self.active.push(a);
+        }
+        // the regions are restored by the caller
+        self.regions.clear();
+        if self.multi {
+            self.regions.resize(self.entries.len(), Vec::new());
         }
         self.start.clear();
         self.start.resize(p.len() + 1, 0);

@@ -253,6 +253,12 @@ impl Simulation {
 
     /// The same simulation with these shapes (indexed by `Particles::shape`).
     pub fn with_shapes(mut self, shapes: Vec<Shape>) -> Self {
+        // contacts with several regions need their own columns
+        let multi = shapes
+            .iter()
+            .any(|s| matches!(s, Shape::Mesh(m) if m.nonconvex.is_some()));
+        self.nb.pairs.multi = multi;
+        self.nb.walls.multi = multi;
         self.shapes = shapes;
         self
     }

@@ -3,7 +3,7 @@
 
 use super::Simulation;
 use crate::geometry::convex::{ClipScratch, NO_WITNESS};
-use crate::geometry::mesh_mesh;
+use crate::geometry::{mesh_mesh, nonconvex};
 use crate::neighbor::CellGrid;
 use crate::shape::Shape;
 use crate::wall::Motion;
@@ -181,15 +181,28 @@ impl Simulation {
         if p.pos[i].distance(xj) >= p.radius[i] + p.radius[j] {
             return None;
         }
-        let convex = |k: usize| match self.shapes.get(p.shape[k] as usize) {
-            Some(Shape::Mesh(m)) => m.convex.as_ref(),
+        let view = |k: usize| match self.shapes.get(p.shape[k] as usize) {
+            Some(Shape::Mesh(m)) => match (&m.convex, &m.nonconvex) {
+                (Some(c), _) => Some(nonconvex::View::convex(c)),
+                (None, Some(n)) => Some(n.parts.view()),
+                _ => None,
+            },
             _ => None,
         };
-        let (a, b) = (convex(i)?, convex(j)?);
-        let mut witness = NO_WITNESS;
-        let g = mesh_mesh::contact(a, p.pos[i], p.orient[i], b, xj, p.orient[j], &mut witness, clip)?;
-        let area = g.area_vector.length();
-        (area > 0.0).then(|| g.volume / area)
+        let (a, b) = (view(i)?, view(j)?);
+        if let ([a], [b]) = (a.parts, b.parts) {
+            let mut witness = NO_WITNESS;
+            let g = mesh_mesh::contact(a, p.pos[i], p.orient[i], b, xj, p.orient[j], &mut witness, clip)?;
+            let area = g.area_vector.length();
+            return (area > 0.0).then(|| g.volume / area);
+        }
+        // the deepest region
+        let inv = p.orient[i].inverse();
+        nonconvex::overlap_regions(a, b, inv * p.orient[j], inv * (xj - p.pos[i]), clip)
+            .iter()
+            .filter(|r| r.area_vector.length() > 0.0)
+            .map(|r| r.volume / r.area_vector.length())
+            .reduce(Real::max)
     }
 
     /// Overlap depth of sphere `s` on mesh body `b`: its radius less the distance from its
@@ -201,11 +214,23 @@ impl Simulation {
         if p.pos[s].distance(xb) >= p.radius[s] + p.radius[b] {
             return None;
         }
-        let a = match self.shapes.get(p.shape[b] as usize) {
-            Some(Shape::Mesh(m)) => m.convex.as_ref()?,
+        let m = match self.shapes.get(p.shape[b] as usize) {
+            Some(Shape::Mesh(m)) => m,
             _ => return None,
         };
         let y = p.orient[b].inverse() * (p.pos[s] - xb);
+        let Some(a) = &m.convex else {
+            // a non-convex body: the distance to its surface, plus it for a centre inside a part
+            let nc = m.nonconvex.as_ref()?;
+            let d = nc.surface.distance(y);
+            let inside = nc
+                .parts
+                .parts
+                .iter()
+                .any(|c| c.faces.iter().all(|f| f.normal.dot(y) <= f.offset));
+            let depth = if inside { p.radius[s] + d } else { p.radius[s] - d };
+            return (depth > 0.0).then_some(depth);
+        };
         let (q, outside) = crate::geometry::sphere_mesh::nearest(a, y);
         let d = q.distance(y);
         let depth = if outside { p.radius[s] - d } else { p.radius[s] + d };

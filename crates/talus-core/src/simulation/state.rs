@@ -45,6 +45,20 @@ pub struct WallContact {
     pub active: bool,
 }
 
+/// One region of a contact with several (a non-convex body's, `contact::regions`), as of the
+/// last force evaluation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RegionContact {
+    /// Whose: a wall entry (`true`) or a listed pair, by its index in `walls` or `pairs`.
+    pub wall: bool,
+    /// Index of the pair or wall entry.
+    pub entry: u32,
+    /// What the region covers (part pairs, or triangles), ascending.
+    pub tags: Vec<[u32; 2]>,
+    /// Its history, oriented as the pair is listed.
+    pub history: History,
+}
+
 /// The neighbour lists as of the last rebuild.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NeighborState {
@@ -58,6 +72,8 @@ pub struct NeighborState {
     pub pairs: Vec<PairContact>,
     /// Listed wall entries, in list order.
     pub walls: Vec<WallContact>,
+    /// The regions of contacts with several, by pair or entry, in list order.
+    pub regions: Vec<RegionContact>,
 }
 
 /// Everything that changes while a simulation runs (the scene's materials, shapes, walls and
@@ -136,6 +152,9 @@ impl Simulation {
                             active: wl.active[k],
                         }
                     })
+                    .collect(),
+                regions: region_contacts(&pl.regions, false)
+                    .chain(region_contacts(&wl.regions, true))
                     .collect(),
             }
         });
@@ -245,6 +264,17 @@ impl Simulation {
                 if walls.windows(2).any(|w| w[0].0 >= w[1].0) {
                     return err("the wall list is not in storage order".into());
                 }
+                for r in &nb.regions {
+                    let len = if r.wall { walls.len() } else { pairs.len() };
+                    let sorted = r.tags.windows(2).all(|w| w[0] < w[1]);
+                    if !self.nb.pairs.multi || r.entry as usize >= len || r.tags.is_empty() || !sorted {
+                        return err(format!(
+                            "a contact region of {} {} does not fit the scene",
+                            if r.wall { "wall entry" } else { "pair" },
+                            r.entry
+                        ));
+                    }
+                }
                 Some((nb, pairs, walls))
             }
         };
@@ -278,7 +308,33 @@ impl Simulation {
                 &self.walls,
                 walls.iter().map(|(k, c)| ([k[0], k[1]], k[2], c.history, c.active)),
             );
+            for r in &nb.regions {
+                let column = if r.wall {
+                    &mut self.nb.walls.regions
+                } else {
+                    &mut self.nb.pairs.regions
+                };
+                column[r.entry as usize].push(crate::contact::regions::RegionHist {
+                    tags: r.tags.clone(),
+                    hist: r.history,
+                });
+            }
         }
         Ok(())
     }
+}
+
+/// The regions of a column of several-region contacts, as state entries.
+fn region_contacts(
+    column: &[Vec<crate::contact::regions::RegionHist>],
+    wall: bool,
+) -> impl Iterator<Item = RegionContact> + '_ {
+    column.iter().enumerate().flat_map(move |(k, rs)| {
+        rs.iter().map(move |r| RegionContact {
+            wall,
+            entry: k as u32,
+            tags: r.tags.clone(),
+            history: r.hist,
+        })
+    })
 }

@@ -2,11 +2,12 @@
 //! the paper's eq. 7 or its Hertz-exact variant) on the exact overlap of their convex
 //! polyhedra (`geometry::mesh_mesh`).
 
-use super::{body, convex_of, curvature_of};
+use super::{body, convex_of, curvature_of, parts_of};
+use crate::contact::regions::{self, RegionHist};
 use crate::contact::volumetric::{self, BodyState};
 use crate::contact::{ContactOptions, PairForce};
 use crate::geometry::convex::ClipScratch;
-use crate::geometry::mesh_mesh;
+use crate::geometry::{mesh_mesh, nonconvex, VolumeContact};
 use crate::material::PairTable;
 use crate::particles::Particles;
 use crate::shape::Shape;
@@ -45,4 +46,64 @@ pub(super) fn contact(
         dt,
         update,
     ))
+}
+
+/// Volumetric contact of two mesh bodies of which one at least is not convex, j at `xj`: one
+/// contact per connected region of the overlap (`geometry::nonconvex`), each with its own
+/// history handed over from the regions of the last evaluation (`contact::regions`); the
+/// forces and torques summed, with the deepest region's δ°. `None` when they do not overlap
+/// (the regions end).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn regions_contact(
+    p: &Particles,
+    shapes: &[Shape],
+    table: &PairTable,
+    opt: &ContactOptions,
+    i: usize,
+    (j, xj): (usize, Vec3),
+    regions: &mut Vec<RegionHist>,
+    clip: &mut ClipScratch,
+    dt: Real,
+    update: bool,
+) -> Option<(PairForce, Real)> {
+    let (a, b) = (parts_of(shapes, p, i)?, parts_of(shapes, p, j)?);
+    let (xi, qi) = (p.pos[i], p.orient[i]);
+    let inv = qi.inverse();
+    let found = nonconvex::overlap_regions(a, b, inv * p.orient[j], inv * (xj - xi), clip);
+    if found.is_empty() {
+        regions.clear();
+        return None;
+    }
+    let heirs: Vec<(&[[u32; 2]], Real)> = found
+        .iter()
+        .map(|r| (r.pairs.as_slice(), r.area_vector.length()))
+        .collect();
+    let mut hist = regions::hand_over(regions, &heirs);
+    let par = table.get(p.material[i] as usize, p.material[j] as usize);
+    let c_l = 0.5 * (curvature_of(shapes, p, i) + curvature_of(shapes, p, j));
+    let (bi, bj) = (body(p, i), BodyState { x: xj, ..body(p, j) });
+    let mut sum = PairForce::default();
+    let mut deepest: Real = 0.0;
+    for (r, h) in found.iter().zip(&mut hist) {
+        let g = VolumeContact {
+            volume: r.volume,
+            centre: xi + qi * r.centroid,
+            area_vector: qi * r.area_vector,
+        };
+        let (f, delta) = volumetric::force(par, opt, &g, &bi, &bj, c_l, false, h, dt, update);
+        sum.force += f.force;
+        sum.torque_i += f.torque_i;
+        sum.torque_j += f.torque_j;
+        deepest = deepest.max(delta);
+    }
+    if update {
+        regions.clear();
+        regions.extend(
+            found
+                .into_iter()
+                .zip(hist)
+                .map(|(r, hist)| RegionHist { tags: r.pairs, hist }),
+        );
+    }
+    Some((sum, deepest))
 }

@@ -6,6 +6,7 @@ mod sphere_body;
 mod walls;
 
 use super::{Simulation, StepStats, RUNAWAY_OVERLAP};
+use crate::contact::regions::RegionHist;
 use crate::contact::volumetric::BodyState;
 use crate::contact::{hertz_mindlin, ContactOptions, History, PairForce};
 use crate::geometry::convex::{ClipScratch, ConvexPolyhedron};
@@ -76,10 +77,12 @@ impl Simulation {
             shear: &mut pl.shear,
             roll: &mut pl.roll,
             witness: &mut pl.witness,
+            regions: &mut pl.regions,
             touched: &mut pl.touched,
             active: &mut pl.active,
             slot: &mut self.pair_buf,
             wall_hist: &mut wl.hist,
+            wall_regions: &mut wl.regions,
             wall_active: &mut wl.active,
             wall_load: &mut wl.load,
             clip: &mut self.clip,
@@ -196,10 +199,14 @@ struct BlockData<'a> {
     shear: &'a mut [Vec3],
     roll: &'a mut [Vec3],
     witness: &'a mut [u32],
+    /// Empty without non-convex bodies.
+    regions: &'a mut [Vec<RegionHist>],
     touched: &'a mut [bool],
     active: &'a mut [bool],
     slot: &'a mut [PairForce],
     wall_hist: &'a mut [History],
+    /// Empty without non-convex bodies.
+    wall_regions: &'a mut [Vec<RegionHist>],
     wall_active: &'a mut [bool],
     /// Force and torque each wall entry put on its particle.
     wall_load: &'a mut [[Vec3; 2]],
@@ -216,10 +223,12 @@ impl<'a> BlockData<'a> {
             shear: self.shear,
             roll: self.roll,
             witness: self.witness,
+            regions: self.regions,
             touched: self.touched,
             active: self.active,
             slot: self.slot,
             wall_hist: self.wall_hist,
+            wall_regions: self.wall_regions,
             wall_active: self.wall_active,
             wall_load: self.wall_load,
             clip: self.clip,
@@ -234,6 +243,8 @@ impl<'a> BlockData<'a> {
         let (h0, h1) = self.shear.split_at_mut(nk);
         let (r0, r1) = self.roll.split_at_mut(nk);
         let (x0, x1) = self.witness.split_at_mut(nk);
+        let (g0, g1) = split_column(self.regions, nk);
+        let (wg0, wg1) = split_column(self.wall_regions, nw);
         let (u0, u1) = self.touched.split_at_mut(nk);
         let (a0, a1) = self.active.split_at_mut(nk);
         let (s0, s1) = self.slot.split_at_mut(nk);
@@ -248,10 +259,12 @@ impl<'a> BlockData<'a> {
                 shear: h0,
                 roll: r0,
                 witness: x0,
+                regions: g0,
                 touched: u0,
                 active: a0,
                 slot: s0,
                 wall_hist: wh0,
+                wall_regions: wg0,
                 wall_active: wa0,
                 wall_load: wl0,
                 clip: c0,
@@ -262,10 +275,12 @@ impl<'a> BlockData<'a> {
                 shear: h1,
                 roll: r1,
                 witness: x1,
+                regions: g1,
                 touched: u1,
                 active: a1,
                 slot: s1,
                 wall_hist: wh1,
+                wall_regions: wg1,
                 wall_active: wa1,
                 wall_load: wl1,
                 clip: c1,
@@ -311,6 +326,8 @@ struct PairChunk<'a> {
     shear: &'a mut [Vec3],
     roll: &'a mut [Vec3],
     witness: &'a mut [u32],
+    /// Empty without non-convex bodies.
+    regions: &'a mut [Vec<RegionHist>],
     touched: &'a mut [bool],
     active: &'a mut [bool],
     clip: &'a mut ClipScratch,
@@ -402,10 +419,12 @@ impl ForceCtx<'_> {
             shear,
             roll,
             witness,
+            regions,
             touched,
             active,
             slot,
             wall_hist,
+            wall_regions,
             wall_active,
             wall_load,
             clip,
@@ -417,6 +436,7 @@ impl ForceCtx<'_> {
             shear: &mut shear[..k1 - k0],
             roll: &mut roll[..k1 - k0],
             witness: &mut witness[..k1 - k0],
+            regions: split_column(regions, k1 - k0).0,
             touched: &mut touched[..k1 - k0],
             active: &mut active[..k1 - k0],
             clip: &mut clip[0],
@@ -478,7 +498,7 @@ impl ForceCtx<'_> {
                 );
                 a += n;
             } else {
-                match self.wall(i, w as usize, &mut wall_hist[a], &mut clip[0]) {
+                match self.wall(i, w as usize, &mut wall_hist[a], wall_regions.get_mut(a), &mut clip[0]) {
                     Some(c) => {
                         wall_active[a] = true;
                         sink(a, c);
@@ -629,7 +649,15 @@ impl ForceCtx<'_> {
                 shear: ch.shear[k],
                 roll: ch.roll[k],
             };
-            let hit = self.pair(i, j, ch.cut_sq[k], &mut h, &mut ch.witness[k], ch.clip);
+            let hit = self.pair(
+                i,
+                j,
+                ch.cut_sq[k],
+                &mut h,
+                &mut ch.witness[k],
+                ch.regions.get_mut(k),
+                ch.clip,
+            );
             ch.shear[k] = h.shear;
             ch.roll[k] = h.roll;
             if let Some((f, delta)) = hit {
@@ -643,6 +671,7 @@ impl ForceCtx<'_> {
 
     /// One listed pair: `Some((force, δ))` in contact, `None` out of touch (a mesh pair's
     /// history ends with the contact; a sphere pair keeps its stale history, §5.2).
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn pair(
         &self,
@@ -651,6 +680,7 @@ impl ForceCtx<'_> {
         cut_sq: Real,
         hist: &mut History,
         witness: &mut u32,
+        regions: Option<&mut Vec<RegionHist>>,
         clip: &mut ClipScratch,
     ) -> Option<(PairForce, Real)> {
         let p = self.p;
@@ -663,6 +693,28 @@ impl ForceCtx<'_> {
             // a sphere and a mesh body: the law sees the sphere as i, the history is i's
             let (s, b) = if p.rigid[i] { (j, i) } else { (i, j) };
             let swap = s != i;
+            if let (Some(regions), Some(_)) = (regions, nonconvex_of(self.shapes, p, b)) {
+                // a non-convex body: one contact per triangle touched, the histories the
+                // sphere's while the law runs
+                let flip = |g: &mut Vec<RegionHist>| g.iter_mut().for_each(|r| r.hist = r.hist.flipped());
+                if swap {
+                    flip(regions);
+                }
+                let r = sphere_body::contact_nonconvex(
+                    p,
+                    self.shapes,
+                    self.table,
+                    &self.opt,
+                    (s, b, self.pos_j(s, b)),
+                    regions,
+                    self.dt,
+                    self.update,
+                );
+                if swap {
+                    flip(regions);
+                }
+                return r.map(|(f, d)| (if swap { f.swapped() } else { f }, d));
+            }
             if swap {
                 *hist = hist.flipped();
             }
@@ -682,21 +734,26 @@ impl ForceCtx<'_> {
             if r.is_none() {
                 *hist = History::default();
             }
-            return r.map(|(f, d)| {
-                if swap {
-                    let f = PairForce {
-                        force: -f.force,
-                        torque_i: f.torque_j,
-                        torque_j: f.torque_i,
-                    };
-                    (f, d)
-                } else {
-                    (f, d)
-                }
-            });
+            return r.map(|(f, d)| (if swap { f.swapped() } else { f }, d));
         }
         if p.rigid[i] {
             // both are mesh bodies
+            if let Some(regions) = regions
+                .filter(|_| nonconvex_of(self.shapes, p, i).is_some() || nonconvex_of(self.shapes, p, j).is_some())
+            {
+                return mesh_pair::regions_contact(
+                    p,
+                    self.shapes,
+                    self.table,
+                    &self.opt,
+                    i,
+                    (j, self.pos_j(i, j)),
+                    regions,
+                    clip,
+                    self.dt,
+                    self.update,
+                );
+            }
             let r = mesh_pair::contact(
                 p,
                 self.shapes,
@@ -739,11 +796,40 @@ impl ForceCtx<'_> {
     }
 }
 
+/// A per-contact column split after `n` entries (an empty column, kept only with non-convex
+/// bodies, splits into two empty halves).
+fn split_column<T>(c: &mut [T], n: usize) -> (&mut [T], &mut [T]) {
+    let n = if c.is_empty() { 0 } else { n };
+    c.split_at_mut(n)
+}
+
 /// The convex body-frame polyhedron of particle `i`'s mesh shape.
 #[inline]
 fn convex_of<'a>(shapes: &'a [Shape], p: &Particles, i: usize) -> Option<&'a ConvexPolyhedron> {
     match shapes.get(p.shape[i] as usize) {
         Some(Shape::Mesh(m)) => m.convex.as_ref(),
+        _ => None,
+    }
+}
+
+/// Particle `i`'s mesh shape as convex parts (a convex shape is its one part).
+#[inline]
+fn parts_of<'a>(shapes: &'a [Shape], p: &Particles, i: usize) -> Option<crate::geometry::nonconvex::View<'a>> {
+    match shapes.get(p.shape[i] as usize) {
+        Some(Shape::Mesh(m)) => match (&m.convex, &m.nonconvex) {
+            (Some(c), _) => Some(crate::geometry::nonconvex::View::convex(c)),
+            (None, Some(n)) => Some(n.parts.view()),
+            (None, None) => None,
+        },
+        _ => None,
+    }
+}
+
+/// Particle `i`'s non-convex shape data, if its shape is not convex.
+#[inline]
+fn nonconvex_of<'a>(shapes: &'a [Shape], p: &Particles, i: usize) -> Option<&'a crate::shape::NonConvex> {
+    match shapes.get(p.shape[i] as usize) {
+        Some(Shape::Mesh(m)) => m.nonconvex.as_deref(),
         _ => None,
     }
 }

@@ -2,15 +2,16 @@
 //! volumetric law) and a sphere against the triangles of a wall mesh (§7.4, with LIGGGHTS's
 //! hand-over of history between coplanar triangles), each wall at its pose.
 
-use super::{body, convex_of, curvature_of, ForceCtx};
+use super::{body, convex_of, curvature_of, nonconvex_of, parts_of, ForceCtx};
+use crate::contact::regions::{self, RegionHist};
 use crate::contact::volumetric::{self, BodyState};
 use crate::contact::{hertz_mindlin, ContactOptions, History};
 use crate::geometry::convex::ClipScratch;
 use crate::geometry::sphere_trimesh::TriGeo;
-use crate::geometry::{mesh_plane, mesh_triangle, sphere_plane, VolumeContact};
+use crate::geometry::{mesh_plane, mesh_triangle, nonconvex, sphere_plane, VolumeContact};
 use crate::material::PairTable;
 use crate::particles::Particles;
-use crate::shape::Shape;
+use crate::shape::{NonConvex, Shape};
 use crate::wall::{MeshWall, Pose, Wall, PATCH};
 use crate::{Real, Vec3};
 
@@ -22,6 +23,7 @@ impl ForceCtx<'_> {
         i: usize,
         w: usize,
         hist: &mut History,
+        regions: Option<&mut Vec<RegionHist>>,
         clip: &mut ClipScratch,
     ) -> Option<(Vec3, Vec3, Real)> {
         let p = self.p;
@@ -35,7 +37,10 @@ impl ForceCtx<'_> {
         };
         let pose = &self.poses[w];
         let (point, normal) = (&pose.to_world(*point), &pose.turn(*normal));
-        let r = if p.rigid[i] {
+        let r = if let (Some(regions), Some(nc)) = (regions, nonconvex_of(self.shapes, p, i)) {
+            // a non-convex body: one contact per region behind the plane
+            self.regions_wall(i, nc, (*point, *normal, pose), *material, regions, clip)
+        } else if p.rigid[i] {
             mesh_wall(
                 p,
                 self.shapes,
@@ -73,6 +78,71 @@ impl ForceCtx<'_> {
             *hist = History::default();
         }
         r
+    }
+
+    /// Non-convex body `i` against the plane through `point` with unit `normal` (the solid
+    /// behind it): one volumetric contact per connected region of the body behind the plane
+    /// (`geometry::nonconvex::halfspace_regions`), each with its history handed over from the
+    /// last evaluation's regions (`contact::regions`); forces and torques summed, the deepest
+    /// δ°.
+    fn regions_wall(
+        &self,
+        i: usize,
+        nc: &NonConvex,
+        (point, normal, pose): (Vec3, Vec3, &Pose),
+        material: u32,
+        regions: &mut Vec<RegionHist>,
+        clip: &mut ClipScratch,
+    ) -> Option<(Vec3, Vec3, Real)> {
+        let p = self.p;
+        let (x, q) = (p.pos[i], p.orient[i]);
+        let found = if normal.dot(x - point) > nc.parts.origin_radius() * (1.0 + 1e-9) {
+            Vec::new()
+        } else {
+            nonconvex::halfspace_regions(nc.parts.view(), q.inverse() * normal, normal.dot(point - x), clip)
+        };
+        if found.is_empty() {
+            regions.clear();
+            return None;
+        }
+        let heirs: Vec<(&[[u32; 2]], Real)> = found
+            .iter()
+            .map(|r| (r.pairs.as_slice(), r.area_vector.length()))
+            .collect();
+        let mut hist = regions::hand_over(regions, &heirs);
+        let (mut f, mut t, mut deepest) = (Vec3::ZERO, Vec3::ZERO, 0.0 as Real);
+        for (r, h) in found.iter().zip(&mut hist) {
+            let g = VolumeContact {
+                volume: r.volume,
+                centre: x + q * r.centroid,
+                area_vector: q * r.area_vector,
+            };
+            let (fr, tr, d) = body_wall_force(
+                p,
+                self.shapes,
+                self.table,
+                &self.opt,
+                i,
+                &g,
+                (pose, material),
+                h,
+                self.dt,
+                self.update,
+            );
+            f += fr;
+            t += tr;
+            deepest = deepest.max(d);
+        }
+        if self.update {
+            regions.clear();
+            regions.extend(
+                found
+                    .into_iter()
+                    .zip(hist)
+                    .map(|(r, hist)| RegionHist { tags: r.pairs, hist }),
+            );
+        }
+        Some((f, t, deepest))
     }
 
     /// Sphere `i` against the listed triangles `features` of a wall mesh (ascending), with
@@ -208,7 +278,8 @@ impl ForceCtx<'_> {
     ) {
         let p = self.p;
         active.fill(false);
-        let Some(a) = convex_of(self.shapes, p, i) else {
+        // a non-convex body's parts, each clipped as a convex body would be, summed per patch
+        let Some(parts) = parts_of(self.shapes, p, i) else {
             hist.fill(History::default());
             return;
         };
@@ -216,7 +287,8 @@ impl ForceCtx<'_> {
         // prism reaches the body's part behind its plane lies within the body's radius
         let x = p.pos[i];
         let surf = &mesh.surface;
-        let reach = a.origin_radius * (1.0 + 1e-9);
+        let origin_radius = parts.parts.iter().map(|a| a.origin_radius).fold(0.0, Real::max);
+        let reach = origin_radius * (1.0 + 1e-9);
         let mut near = Vec::new();
         if !matches!(patches, [f] if f & PATCH != 0) {
             mesh.tree.within(pose.to_reference(x), reach, &mut near);
@@ -228,12 +300,20 @@ impl ForceCtx<'_> {
                 let (corner, n) = surf.geo((patch & !PATCH) as usize).plane();
                 let (point, n) = (pose.to_world(corner), pose.turn(n));
                 let normal = if n.dot(x - point) < 0.0 { -n } else { n };
-                mesh_plane::contact(a, x, p.orient[i], point, normal, clip)
+                match parts.parts {
+                    [a] => mesh_plane::contact(a, x, p.orient[i], point, normal, clip),
+                    all => mesh_triangle::combine(
+                        all.iter()
+                            .filter_map(|a| mesh_plane::contact(a, x, p.orient[i], point, normal, clip))
+                            .collect::<Vec<_>>(),
+                    ),
+                }
             } else {
                 let pieces = near
                     .iter()
                     .filter(|&&t| mesh.patch[t as usize] == patch)
-                    .filter_map(|&t| {
+                    .flat_map(|&t| parts.parts.iter().map(move |a| (t, a)))
+                    .filter_map(|(t, a)| {
                         let corners = surf.tris[t as usize].map(|c| pose.to_world(surf.nodes[c as usize]));
                         mesh_triangle::contact(a, x, p.orient[i], corners, pose.turn(surf.normal[t as usize]), clip)
                     });

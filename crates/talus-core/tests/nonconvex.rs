@@ -356,7 +356,7 @@ fn u_bed(batch: u64, resume_at: Option<u64>) -> Simulation {
     };
     let new = || {
         build(
-            &[u.clone()],
+            std::slice::from_ref(&u),
             &parts,
             walls.clone(),
             Vec3::new(0.0, -9.81, 0.0),

@@ -83,7 +83,6 @@ fn checkpoint_of(sim: &Simulation) -> Checkpoint {
 #[test]
 fn a_checkpoint_reads_back_with_the_same_bits() {
     for kind in [Kind::Spheres, Kind::Icosahedra, Kind::Us] {
-        let mesh = kind != Kind::Spheres;
         let (n, steps) = match kind {
             Kind::Spheres => (40, 2500),
             Kind::Icosahedra => (20, 2500),

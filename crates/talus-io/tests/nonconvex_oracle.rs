@@ -28,7 +28,7 @@ fn grain(name: &str) -> TriMesh {
 fn cubes(cells: &[[i32; 3]]) -> TriMesh {
     let filled = |c: [i32; 3]| cells.contains(&c);
     let mut vertices: Vec<Vec3> = Vec::new();
-    let mut index = |v: Vec3, vertices: &mut Vec<Vec3>| -> u32 {
+    let index = |v: Vec3, vertices: &mut Vec<Vec3>| -> u32 {
         match vertices.iter().position(|w| *w == v) {
             Some(k) => k as u32,
             None => {
@@ -281,7 +281,7 @@ fn check(
 
 fn random_rotation(rng: &mut Rng) -> Quat {
     let axis = Vec3::new(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5).normalize();
-    Quat::from_axis_angle(axis, 6.283 * rng.uniform())
+    Quat::from_axis_angle(axis, std::f64::consts::TAU * rng.uniform())
 }
 
 fn run(pairs: &[(&str, TriMesh, TriMesh)], poses: usize, n: usize) {

@@ -210,21 +210,24 @@ fn a_box_across_both_prongs_of_a_u_makes_two_contacts_that_keep_their_histories_
 fn a_box_sliding_under_the_base_of_a_u_keeps_its_history_from_part_to_part() {
     let s = 0.01;
     let u = u_body(s);
-    // 0.3 mm up into the base's underside (y = 0), 6 mm wide, sliding along x across the
-    // decomposition's cuts below the prongs' inner faces (x = s, 2 s)
-    let (b, at) = box_body(Vec3::new(0.002, -0.01, 0.002), Vec3::new(0.008, 0.0003, 0.008));
+    // 0.3 mm up into the base's underside (y = 0), 4 mm wide, sliding along x by 24 mm across
+    // the decomposition's cuts
+    let (b, at) = box_body(Vec3::new(0.001, -0.01, 0.002), Vec3::new(0.005, 0.0003, 0.008));
     let v = Vec3::new(0.1, 0.0, 0.0);
     let parts = [body(1, Vec3::ZERO, Vec3::ZERO, 0, true), body(2, at, v, 1, false)];
     let mut sim = build(&[u, b], &parts, vec![], Vec3::ZERO, sticky(), 1e-5);
-    let (f, tags) = drive(&mut sim, 18_000, Vec3::X);
+    let (f, tags) = drive(&mut sim, 24_000, Vec3::X);
     assert!(tags.iter().all(|t| t.len() == 1), "one region: {tags:?}");
     let distinct: std::collections::BTreeSet<_> = tags.iter().flat_map(|t| t[0].iter().map(|p| p[0])).collect();
     println!(
         "parts of the U the region covered: {distinct:?}; {} changes of its tags",
         tags.len() - 1
     );
+    // it entered a part and left the one it started on
+    let first = &tags[0][0];
+    let last = &tags[tags.len() - 1][0];
     assert!(
-        tags.len() >= 3 && distinct.len() >= 3,
+        distinct.len() >= 2 && !first.iter().any(|p| last.contains(p)),
         "the overlap moved across parts: {tags:?}"
     );
     let (jump, least) = roughness(&f);

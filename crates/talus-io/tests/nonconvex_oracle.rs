@@ -372,3 +372,77 @@ fn many_poses_match_the_ray_oracle() {
     pairs.push(("Rock / Rock", rock.clone(), rock));
     run(&pairs, 10, 300);
 }
+
+/// Cost of one region evaluation for touching grains (a benchmark, not a test of speed):
+/// `cargo test --release -p talus-io --test nonconvex_oracle region_cost -- --ignored --nocapture`.
+/// 200 poses of two Alumina grains touching at 1e-4 of the grain's volume: the cost of
+/// [`overlap_regions`] without a cache (every evaluation searches), the fastest of 7 rounds,
+/// and its parts (the search for the part pairs that may touch; their clipping and
+/// integration; the rest: joining pieces into regions).
+#[test]
+#[ignore]
+fn region_cost() {
+    let names: Vec<String> = match std::env::var("TALUS_BENCH_GRAIN") {
+        Ok(n) => vec![n],
+        Err(_) => vec!["Alumina".into(), "Rock".into()],
+    };
+    for name in &names {
+        let g = grain(name);
+        let pa = Parts::new(decompose(&g).unwrap());
+        let c = mass_properties(&g).centroid;
+        let r = g.bounding_radius(c);
+        let vol = mass_properties(&g).volume;
+        let mut rng = Rng::new(5);
+        let sc = &mut ClipScratch::default();
+        // poses touching lightly: B moved along a random direction until the overlap is small
+        let mut poses = Vec::new();
+        while poses.len() < 200 {
+            let q = random_rotation(&mut rng);
+            let dir = Vec3::new(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5).normalize();
+            let (mut lo, mut hi) = (0.0, 2.0 * r);
+            for _ in 0..40 {
+                let mid = 0.5 * (lo + hi);
+                let t = c + dir * mid - q * c;
+                let v: f64 = overlap_regions(pa.view(), pa.view(), q, t, sc)
+                    .iter()
+                    .map(|x| x.volume)
+                    .sum();
+                if v > 1e-4 * vol {
+                    lo = mid
+                } else {
+                    hi = mid
+                }
+            }
+            poses.push((q, c + dir * lo - q * c));
+        }
+        let mut per = f64::INFINITY;
+        let mut regions = 0;
+        for _ in 0..7 {
+            let t0 = std::time::Instant::now();
+            regions = 0;
+            for (q, t) in &poses {
+                regions += overlap_regions(pa.view(), pa.view(), *q, *t, sc).len();
+            }
+            per = per.min(t0.elapsed().as_secs_f64() / poses.len() as f64);
+        }
+        let mut parts = [0.0; 3];
+        for (q, t) in &poses {
+            let x = talus_core::geometry::nonconvex::cost_breakdown(pa.view(), pa.view(), *q, *t, 5, sc);
+            for k in 0..3 {
+                parts[k] += x[k] / poses.len() as f64;
+            }
+        }
+        let rpe = regions as f64 / poses.len() as f64;
+        println!(
+            "{name} ({} parts) pairs at 1e-4 of the volume: {:.1} µs per evaluation, {rpe:.2} regions each, \
+             {:.1} µs per region; of a repeated evaluation {:.1} µs: search {:.1}, clipping {:.1}, joining {:.1}",
+            pa.parts.len(),
+            per * 1e6,
+            per * 1e6 / rpe,
+            parts[2] * 1e6,
+            parts[0] * 1e6,
+            parts[1] * 1e6,
+            (parts[2] - parts[0] - parts[1]) * 1e6
+        );
+    }
+}

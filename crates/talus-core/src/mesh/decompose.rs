@@ -100,7 +100,31 @@ pub fn decompose(mesh: &TriMesh) -> Result<ConvexParts, String> {
             leaf(mesh, &cell, eps, &mut out)?;
             continue;
         }
-        let split = choose(&pieces, &planes, eps);
+        let violated = violated_planes(&pieces, &planes, eps);
+        if violated.is_empty() {
+            // every surface piece here lies behind every other's plane: the solid in this cell
+            // is the cell behind all their planes, one convex part (checked by the winding
+            // number at its centre; if that fails, the cell is split as any other)
+            let mut c = cell.clone();
+            let mut seen: Vec<usize> = Vec::new();
+            for piece in &pieces {
+                if !seen.contains(&piece.plane) {
+                    seen.push(piece.plane);
+                    c = cut_cell(&c, planes[piece.plane], eps);
+                    if c.is_empty() {
+                        break;
+                    }
+                }
+            }
+            let (before, dropped) = (out.parts.len(), out.dropped_volume);
+            if !c.is_empty() {
+                leaf(mesh, &c, eps, &mut out)?;
+                if out.parts.len() > before || out.dropped_volume > dropped {
+                    continue;
+                }
+            }
+        }
+        let split = choose(&pieces, &planes, &violated, eps);
         let p = planes[split];
         let (back, front) = (
             cut_cell(&cell, p, eps),
@@ -144,18 +168,106 @@ pub fn decompose(mesh: &TriMesh) -> Result<ConvexParts, String> {
             stack.push((back, in_back));
         }
     }
+    merge(&mut out, eps);
     Ok(out)
 }
 
-/// The splitting plane: of the first 16 distinct planes among `pieces`, the one whose plane
-/// cuts the fewest other pieces (ties: the first).
-fn choose(pieces: &[Piece], planes: &[Plane], eps: Real) -> usize {
-    let mut candidates: Vec<usize> = Vec::new();
+/// Joins parts whose union is convex, greedily, until no two can be joined: fewer, fatter
+/// parts for the contact search. Two parts P and Q with coplanar faces of opposite normals (s
+/// of P, s' of Q) have a convex union exactly when every corner of Q lies behind every plane of
+/// P but s, and every corner of P behind every plane of Q but s' (to `eps`): the union is then
+/// the intersection of those half-spaces. The joined part is the convex hull of both parts'
+/// corners.
+fn merge(out: &mut ConvexParts, eps: Real) {
+    let behind_all = |p: &ConvexPolyhedron, skip: usize, q: &ConvexPolyhedron| {
+        p.faces
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| *k != skip)
+            .all(|(_, f)| q.vertices.iter().all(|v| f.normal.dot(*v) - f.offset <= eps))
+    };
+    loop {
+        let n = out.parts.len();
+        let mut alive = vec![true; n];
+        let mut joined = false;
+        for i in 0..n {
+            for k in i + 1..n {
+                if !alive[i] || !alive[k] {
+                    continue;
+                }
+                let (p, q) = (&out.parts[i], &out.parts[k]);
+                if p.centre.distance(q.centre) > p.bounding_radius + q.bounding_radius + eps {
+                    continue;
+                }
+                let shared = p.faces.iter().enumerate().find_map(|(a, fp)| {
+                    q.faces
+                        .iter()
+                        .position(|fq| fp.normal.dot(fq.normal) < -1.0 + 1e-9 && (fp.offset + fq.offset).abs() <= eps)
+                        .map(|b| (a, b))
+                });
+                let Some((a, b)) = shared else { continue };
+                if !(behind_all(p, a, q) && behind_all(q, b, p)) {
+                    continue;
+                }
+                let mut corners: Vec<Vec3> = p.vertices.iter().chain(&q.vertices).copied().collect();
+                dedup(&mut corners, eps);
+                let Ok(u) = ConvexPolyhedron::hull_of_points(&corners) else {
+                    continue;
+                };
+                out.parts[i] = u;
+                out.volumes[i] += out.volumes[k];
+                alive[k] = false;
+                joined = true;
+            }
+        }
+        let mut k = 0;
+        out.parts.retain(|_| {
+            k += 1;
+            alive[k - 1]
+        });
+        let mut k = 0;
+        out.volumes.retain(|_| {
+            k += 1;
+            alive[k - 1]
+        });
+        if !joined {
+            return;
+        }
+    }
+}
+
+/// The planes of `pieces` that some other piece reaches in front of (by more than `eps`): the
+/// planes at the cell's inward folds. None: the pieces bound one convex region of the cell.
+fn violated_planes(pieces: &[Piece], planes: &[Plane], eps: Real) -> Vec<usize> {
+    let mut distinct: Vec<usize> = Vec::new();
     for p in pieces {
-        if !candidates.contains(&p.plane) {
-            candidates.push(p.plane);
-            if candidates.len() == 16 {
-                break;
+        if !distinct.contains(&p.plane) {
+            distinct.push(p.plane);
+        }
+    }
+    distinct
+        .into_iter()
+        .filter(|&k| {
+            let pl = planes[k];
+            pieces
+                .iter()
+                .any(|p| p.plane != k && p.poly.iter().any(|x| pl.n.dot(*x) - pl.d > eps))
+        })
+        .collect()
+}
+
+/// The splitting plane: of the first 16 distinct planes at inward folds (`violated`; of all
+/// the pieces' planes when there are none), the one whose plane cuts the fewest other pieces
+/// (ties: the first).
+fn choose(pieces: &[Piece], planes: &[Plane], violated: &[usize], eps: Real) -> usize {
+    let mut candidates: Vec<usize> = violated.iter().copied().take(64).collect();
+    if candidates.is_empty() {
+        for p in pieces {
+            if !candidates.contains(&p.plane) {
+                candidates.push(p.plane);
+                if candidates.len() == 16 {
+                    break;
+                }
             }
         }
     }

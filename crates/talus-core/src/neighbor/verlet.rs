@@ -10,6 +10,7 @@ use super::{CellGrid, IntMap};
 use crate::contact::regions::RegionHist;
 use crate::contact::History;
 use crate::geometry::convex::NO_WITNESS;
+use crate::geometry::nonconvex::PairCache;
 use crate::geometry::sphere_trimesh::TriGeo;
 use crate::particles::Particles;
 use crate::tuning::{FORCE_BLOCK as BLOCK, LIST_MIN, MESH_FORCE_BLOCK as MESH_BLOCK};
@@ -57,6 +58,10 @@ pub struct PairList {
     /// (`contact::regions`; empty out of contact). One per pair when [`Self::multi`] is set,
     /// else empty.
     pub regions: Vec<Vec<RegionHist>>,
+    /// Pairs with a non-convex body: the part pairs that may touch, kept while the bodies'
+    /// relative pose stays within a margin (`geometry::nonconvex::PairCache`: saves searches,
+    /// changes no result). Reset by every rebuild and restore; one per pair with `multi`.
+    pub caches: Vec<PairCache>,
     /// The scene has non-convex bodies (the `regions` column is kept).
     pub multi: bool,
     /// Particles per force block ([`block_size`]; 0 before the first build).
@@ -295,7 +300,9 @@ impl PairList {
         self.active.clear();
         self.active.resize(self.pairs.len(), false);
         self.regions.clear();
+        self.caches.clear();
         if self.multi {
+            self.caches.resize(self.pairs.len(), PairCache::default());
             self.regions.extend(self.pairs.iter().map(|&[i, j]| {
                 let (a, b) = (p.id[i as usize], p.id[j as usize]);
                 match saved.pair_regions.get(&(a.min(b), a.max(b))) {
@@ -342,8 +349,10 @@ impl PairList {
         }
         // the regions are restored by the caller
         self.regions.clear();
+        self.caches.clear();
         if self.multi {
             self.regions.resize(self.pairs.len(), Vec::new());
+            self.caches.resize(self.pairs.len(), PairCache::default());
         }
         self.cut_sq.clear();
         self.cut_sq.extend(self.pairs.iter().map(|&[i, j]| {

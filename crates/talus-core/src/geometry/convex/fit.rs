@@ -139,6 +139,27 @@ impl HullGap {
 }
 
 impl ConvexPolyhedron {
+    /// The convex hull of `points` (quickhull with exact orientation, on the corners it uses).
+    pub fn hull_of_points(points: &[Vec3]) -> Result<Self, String> {
+        let tris = convex_hull(points).map_err(|e| format!("no convex hull: {e:?}"))?;
+        let mut remap = vec![u32::MAX; points.len()];
+        let mut vertices = Vec::new();
+        let triangles: Vec<[u32; 3]> = tris
+            .iter()
+            .map(|t| {
+                t.map(|i| {
+                    if remap[i as usize] == u32::MAX {
+                        remap[i as usize] = vertices.len() as u32;
+                        vertices.push(points[i as usize]);
+                    }
+                    remap[i as usize]
+                })
+            })
+            .collect();
+        let hull = TriMesh { vertices, triangles };
+        Self::build(&hull, CONVEX_TOLERANCE, Some(&hull.triangles))
+    }
+
     /// [`ConvexPolyhedron::from_mesh`] for a mesh whose coordinates were rounded to `precision`
     /// (an absolute length, e.g. half a float32 step of the largest coordinate; 0 for exact
     /// coordinates): the exact construction if it succeeds; otherwise, when the mesh lies within

@@ -61,7 +61,7 @@ pub(super) fn regions_contact(
     opt: &ContactOptions,
     i: usize,
     (j, xj): (usize, Vec3),
-    regions: &mut Vec<RegionHist>,
+    (regions, cache): (&mut Vec<RegionHist>, &mut nonconvex::PairCache),
     clip: &mut ClipScratch,
     dt: Real,
     update: bool,
@@ -69,7 +69,7 @@ pub(super) fn regions_contact(
     let (a, b) = (parts_of(shapes, p, i)?, parts_of(shapes, p, j)?);
     let (xi, qi) = (p.pos[i], p.orient[i]);
     let inv = qi.inverse();
-    let found = nonconvex::overlap_regions(a, b, inv * p.orient[j], inv * (xj - xi), clip);
+    let found = nonconvex::overlap_regions_cached(a, b, inv * p.orient[j], inv * (xj - xi), cache, clip);
     if found.is_empty() {
         regions.clear();
         return None;

@@ -10,6 +10,7 @@ use crate::contact::regions::RegionHist;
 use crate::contact::volumetric::BodyState;
 use crate::contact::{hertz_mindlin, ContactOptions, History, PairForce};
 use crate::geometry::convex::{ClipScratch, ConvexPolyhedron};
+use crate::geometry::nonconvex::PairCache;
 use crate::geometry::sphere_sphere;
 use crate::geometry::sphere_trimesh::TriGeo;
 use crate::material::PairTable;
@@ -78,6 +79,7 @@ impl Simulation {
             roll: &mut pl.roll,
             witness: &mut pl.witness,
             regions: &mut pl.regions,
+            caches: &mut pl.caches,
             touched: &mut pl.touched,
             active: &mut pl.active,
             slot: &mut self.pair_buf,
@@ -201,6 +203,8 @@ struct BlockData<'a> {
     witness: &'a mut [u32],
     /// Empty without non-convex bodies.
     regions: &'a mut [Vec<RegionHist>],
+    /// Empty without non-convex bodies.
+    caches: &'a mut [PairCache],
     touched: &'a mut [bool],
     active: &'a mut [bool],
     slot: &'a mut [PairForce],
@@ -224,6 +228,7 @@ impl<'a> BlockData<'a> {
             roll: self.roll,
             witness: self.witness,
             regions: self.regions,
+            caches: self.caches,
             touched: self.touched,
             active: self.active,
             slot: self.slot,
@@ -244,6 +249,7 @@ impl<'a> BlockData<'a> {
         let (r0, r1) = self.roll.split_at_mut(nk);
         let (x0, x1) = self.witness.split_at_mut(nk);
         let (g0, g1) = split_column(self.regions, nk);
+        let (pc0, pc1) = split_column(self.caches, nk);
         let (wg0, wg1) = split_column(self.wall_regions, nw);
         let (u0, u1) = self.touched.split_at_mut(nk);
         let (a0, a1) = self.active.split_at_mut(nk);
@@ -260,6 +266,7 @@ impl<'a> BlockData<'a> {
                 roll: r0,
                 witness: x0,
                 regions: g0,
+                caches: pc0,
                 touched: u0,
                 active: a0,
                 slot: s0,
@@ -276,6 +283,7 @@ impl<'a> BlockData<'a> {
                 roll: r1,
                 witness: x1,
                 regions: g1,
+                caches: pc1,
                 touched: u1,
                 active: a1,
                 slot: s1,
@@ -328,6 +336,8 @@ struct PairChunk<'a> {
     witness: &'a mut [u32],
     /// Empty without non-convex bodies.
     regions: &'a mut [Vec<RegionHist>],
+    /// Empty without non-convex bodies.
+    caches: &'a mut [PairCache],
     touched: &'a mut [bool],
     active: &'a mut [bool],
     clip: &'a mut ClipScratch,
@@ -420,6 +430,7 @@ impl ForceCtx<'_> {
             roll,
             witness,
             regions,
+            caches,
             touched,
             active,
             slot,
@@ -437,6 +448,7 @@ impl ForceCtx<'_> {
             roll: &mut roll[..k1 - k0],
             witness: &mut witness[..k1 - k0],
             regions: split_column(regions, k1 - k0).0,
+            caches: split_column(caches, k1 - k0).0,
             touched: &mut touched[..k1 - k0],
             active: &mut active[..k1 - k0],
             clip: &mut clip[0],
@@ -649,15 +661,8 @@ impl ForceCtx<'_> {
                 shear: ch.shear[k],
                 roll: ch.roll[k],
             };
-            let hit = self.pair(
-                i,
-                j,
-                ch.cut_sq[k],
-                &mut h,
-                &mut ch.witness[k],
-                ch.regions.get_mut(k),
-                ch.clip,
-            );
+            let multi = ch.regions.get_mut(k).zip(ch.caches.get_mut(k));
+            let hit = self.pair(i, j, ch.cut_sq[k], &mut h, &mut ch.witness[k], multi, ch.clip);
             ch.shear[k] = h.shear;
             ch.roll[k] = h.roll;
             if let Some((f, delta)) = hit {
@@ -680,7 +685,7 @@ impl ForceCtx<'_> {
         cut_sq: Real,
         hist: &mut History,
         witness: &mut u32,
-        regions: Option<&mut Vec<RegionHist>>,
+        multi: Option<(&mut Vec<RegionHist>, &mut PairCache)>,
         clip: &mut ClipScratch,
     ) -> Option<(PairForce, Real)> {
         let p = self.p;
@@ -693,7 +698,7 @@ impl ForceCtx<'_> {
             // a sphere and a mesh body: the law sees the sphere as i, the history is i's
             let (s, b) = if p.rigid[i] { (j, i) } else { (i, j) };
             let swap = s != i;
-            if let (Some(regions), Some(_)) = (regions, nonconvex_of(self.shapes, p, b)) {
+            if let (Some((regions, _)), Some(_)) = (multi, nonconvex_of(self.shapes, p, b)) {
                 // a non-convex body: one contact per triangle touched, the histories the
                 // sphere's while the law runs
                 let flip = |g: &mut Vec<RegionHist>| g.iter_mut().for_each(|r| r.hist = r.hist.flipped());
@@ -738,8 +743,8 @@ impl ForceCtx<'_> {
         }
         if p.rigid[i] {
             // both are mesh bodies
-            if let Some(regions) = regions
-                .filter(|_| nonconvex_of(self.shapes, p, i).is_some() || nonconvex_of(self.shapes, p, j).is_some())
+            if let Some((regions, cache)) =
+                multi.filter(|_| nonconvex_of(self.shapes, p, i).is_some() || nonconvex_of(self.shapes, p, j).is_some())
             {
                 return mesh_pair::regions_contact(
                     p,
@@ -748,7 +753,7 @@ impl ForceCtx<'_> {
                     &self.opt,
                     i,
                     (j, self.pos_j(i, j)),
-                    regions,
+                    (regions, cache),
                     clip,
                     self.dt,
                     self.update,

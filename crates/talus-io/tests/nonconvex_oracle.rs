@@ -108,6 +108,34 @@ impl Posed {
     }
 }
 
+/// The volume a voxel method finds: the centres of cubic voxels of edge `h` (a grid anchored at
+/// `lo`) inside both bodies, times h³ (the authors' octree counts its leaves this way, without
+/// sub-voxel correction at walls and with a clipped-box correction between particles).
+fn voxel_volume(a: &Posed, b: &Posed, lo: Vec3, hi: Vec3, h: f64) -> f64 {
+    let (ny, nz) = (((hi.y - lo.y) / h).ceil() as usize, ((hi.z - lo.z) / h).ceil() as usize);
+    let (mut ia, mut ib) = (Vec::new(), Vec::new());
+    let mut count = 0usize;
+    for jy in 0..ny {
+        for jz in 0..nz {
+            let (y, z) = (lo.y + (jy as f64 + 0.5) * h, lo.z + (jz as f64 + 0.5) * h);
+            a.intervals(y, z, &mut ia);
+            b.intervals(y, z, &mut ib);
+            for &(a0, a1) in &ia {
+                for &(b0, b1) in &ib {
+                    let (x0, x1) = (a0.max(b0), a1.min(b1));
+                    if x1 > x0 {
+                        // centres lo.x + (k + 1/2) h inside [x0, x1]
+                        let k0 = ((x0 - lo.x) / h - 0.5).ceil().max(0.0) as i64;
+                        let k1 = ((x1 - lo.x) / h - 0.5).floor() as i64;
+                        count += (k1 - k0 + 1).max(0) as usize;
+                    }
+                }
+            }
+        }
+    }
+    count as f64 * h * h * h
+}
+
 /// The oracle's answer: per connected component, volume and first moment.
 fn oracle(a: &Posed, b: &Posed, lo: Vec3, hi: Vec3, n: usize) -> Vec<(f64, Vec3)> {
     // the grid's offsets are irrational fractions, so no ray meets an edge or corner exactly
@@ -305,6 +333,19 @@ fn run(pairs: &[(&str, TriMesh, TriMesh)], poses: usize, n: usize) {
             }
             done += 1;
             let (dv, dc) = check(label, &ours, &coarse, &fine, 2 * n, ra + rb);
+            if std::env::var("TALUS_VOXELS").is_ok() {
+                // a voxel count at 1/16 and 1/32 of the smaller body's size, as the authors' octree
+                let d = 2.0 * ra.min(rb);
+                let cb = mass_properties(b).centroid;
+                let (oa, ob) = (Posed::new(a, Quat::IDENTITY, Vec3::ZERO), Posed::new(b, q, at - q * cb));
+                let (lo, hi) = bounds(&oa, &ob);
+                let total: f64 = ours.iter().map(|r| r.volume).sum();
+                let e: Vec<f64> = [16.0, 32.0]
+                    .iter()
+                    .map(|k| (voxel_volume(&oa, &ob, lo, hi, d / k) - total) / total)
+                    .collect();
+                println!("    voxels of d/16: volume {:+.1e} relative; d/32: {:+.1e}", e[0], e[1]);
+            }
             let total: f64 = ours.iter().map(|r| r.volume).sum();
             println!(
                 "{label:22} pose {done}: {} region(s), volume {total:.4e}, against the oracle {dv:.1e} relative \

@@ -661,7 +661,7 @@ pub struct PairCache {
 const FEW_FACES: usize = 24;
 
 /// The margin of a [`PairCache`], as a fraction of the smaller body's largest part.
-const CACHE_MARGIN: Real = 0.05;
+const CACHE_MARGIN: Real = 0.02;
 
 /// The overlap regions of A (in its frame) and B posed by (`q`, `t`): B's point p lands at
 /// q p + t in A's frame. Regions in ascending order of their first part pair; empty when the
@@ -710,7 +710,12 @@ fn regions_of(a: View, b: View, q: Quat, t: Vec3, cand: &[[u32; 2]], scratch: &m
     let eps = 1e-10 * a.size.max(b.size);
     let mut hits: Vec<([u32; 2], Overlap)> = Vec::new();
     for &[i, j] in cand {
-        if let Some(o) = overlap_convex(&a.parts[i as usize], &b.parts[j as usize], q, t, scratch) {
+        let (pa, pb) = (&a.parts[i as usize], &b.parts[j as usize]);
+        // a cached pair whose spheres are apart now
+        if (q * pb.centre + t).distance_squared(pa.centre) > (pa.bounding_radius + pb.bounding_radius).powi(2) {
+            continue;
+        }
+        if let Some(o) = overlap_convex(pa, pb, q, t, scratch) {
             hits.push(([i, j], o));
         }
     }
@@ -721,6 +726,10 @@ fn regions_of(a: View, b: View, q: Quat, t: Vec3, cand: &[[u32; 2]], scratch: &m
     for h1 in 0..hits.len() {
         for h2 in h1 + 1..hits.len() {
             let ([i1, j1], [i2, j2]) = (hits[h1].0, hits[h2].0);
+            if (j1 != j2 && i1 != i2) || uf.find(h1) == uf.find(h2) {
+                // no face between them, or joined already (through others)
+                continue;
+            }
             let joined = if j1 == j2 {
                 a.faces_between(i1, i2)
                     .any(|s| crosses(&a.shared[s as usize].2, &b.parts[j1 as usize], (q, t), eps))

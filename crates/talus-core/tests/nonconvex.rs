@@ -9,7 +9,7 @@
 use std::sync::Arc;
 use talus_core::contact::{ContactOptions, History};
 use talus_core::material::{Interaction, Material, PairTable};
-use talus_core::mesh::primitives::{cuboid, u_prism};
+use talus_core::mesh::primitives::{cuboid, flat_grid, u_prism};
 use talus_core::mesh::TriMesh;
 use talus_core::particles::{ParticleInit, Particles};
 use talus_core::rng::Rng;
@@ -46,6 +46,8 @@ struct Part {
     shape: u32,
     material: u32,
     fixed: bool,
+    /// File-frame orientation of a mesh body.
+    q: Quat,
 }
 
 fn body(shape: u32, pos: Vec3, vel: Vec3, material: u32, fixed: bool) -> Part {
@@ -57,6 +59,7 @@ fn body(shape: u32, pos: Vec3, vel: Vec3, material: u32, fixed: bool) -> Part {
         shape,
         material,
         fixed,
+        q: Quat::IDENTITY,
     }
 }
 
@@ -89,10 +92,10 @@ fn build(
             p.push(&init);
         } else {
             let s = &shapes[q.shape as usize - 1];
-            init.orient = s.body_orientation(Quat::IDENTITY);
+            init.orient = s.body_orientation(q.q);
             init.radius = s.bounding_radius;
-            // the file frame lands on the world: the centroid at `pos` + the file centroid
-            init.pos = q.pos + s.file_centroid;
+            // the file origin lands at `pos`: the centroid at `pos` + R(q) (the file centroid)
+            init.pos = q.pos + q.q * s.file_centroid;
             p.push_rigid(&init, rho * s.volume, rho * s.unit_inertia);
         }
     }
@@ -267,6 +270,7 @@ fn a_sphere_rolling_over_a_flat_face_of_a_non_convex_body_is_the_sphere_on_a_pla
             shape: 0,
             material: 0,
             fixed: false,
+            q: Quat::IDENTITY,
         };
         let mut on_body = build(
             std::slice::from_ref(&u),
@@ -336,6 +340,7 @@ fn u_bed(batch: u64, resume_at: Option<u64>) -> Simulation {
                 shape: 0,
                 material: 0,
                 fixed: false,
+                q: Quat::IDENTITY,
             });
         } else {
             parts.push(Part {
@@ -418,4 +423,63 @@ fn a_bed_of_u_shaped_bodies_and_spheres_settles_contained_with_the_same_bits_on_
     );
     assert!(regions > 0, "the bodies touch through regions");
     assert!(a.stats().max_overlap < 0.05 * 0.006 * 3.0, "{}", a.stats().max_overlap);
+}
+
+#[test]
+fn a_u_standing_on_its_prongs_on_a_flat_wall_mesh_is_the_u_on_a_plane() {
+    // the U (3 cm) upside down, its prong tips (two regions) on the floor y = 0, gravity tilted
+    // so that it slides (μ 0.2) or sticks (μ 0.8); the floor a plane, or a fine mesh of 2 × 40²
+    // triangles over the square of 0.2 m
+    let s = 0.01;
+    let u = u_body(s);
+    let th: f64 = 20f64.to_radians();
+    let g = Vec3::new(th.sin(), -th.cos(), 0.0) * 9.81;
+    let flip = Quat::from_rotation_z(std::f64::consts::PI);
+    // the tips at y = 3 s go to −3 s: lift the file origin so they sit 10 µm into the floor
+    let start = Part {
+        q: flip,
+        ..body(1, Vec3::new(0.0, 3.0 * s - 1e-5, 0.0), Vec3::ZERO, 0, false)
+    };
+    for mu in [0.2, 0.8] {
+        let inter = Interaction {
+            restitution: 0.3,
+            friction: mu,
+            rolling_friction: 0.0,
+        };
+        let grid = flat_grid(0.1, 40, |i, k| (i * 3 + k) % 4 < 2);
+        let mut on_mesh = build(
+            std::slice::from_ref(&u),
+            &[start],
+            vec![Wall::mesh(&grid, 0.99999, 0)],
+            g,
+            inter,
+            1e-5,
+        );
+        let mut on_plane = build(
+            std::slice::from_ref(&u),
+            &[start],
+            vec![Wall::plane(Vec3::ZERO, Vec3::Y, 0)],
+            g,
+            inter,
+            1e-5,
+        );
+        let (mut diff, mut peak) = ([0.0f64; 2], [0.0f64; 2]);
+        let mut two = 0;
+        for _ in 0..20_000 {
+            on_mesh.step();
+            on_plane.step();
+            let (a, b) = (on_mesh.particles(), on_plane.particles());
+            for (k, (x, y)) in [(a.pos[0], b.pos[0]), (a.vel[0], b.vel[0])].into_iter().enumerate() {
+                diff[k] = diff[k].max((x - y).length());
+                peak[k] = peak[k].max((y - [start.pos + flip * u.file_centroid, Vec3::ZERO][k]).length());
+            }
+            let st = on_plane.state();
+            two += (st.neighbors.unwrap().regions.iter().filter(|r| r.wall).count() == 2) as usize;
+        }
+        let d = (diff[0] / peak[0]).max(diff[1] / peak[1]);
+        let x = on_plane.particles().pos[0];
+        println!("mu {mu}: wall mesh against plane {d:.2e} of the motion; two regions on {two} of 20000 steps; ends at {x:?}");
+        assert!(two > 19_000, "it stands on both prongs: {two}");
+        assert!(d < 1e-9, "mu {mu}: the flat mesh differs from the plane by {d:e}");
+    }
 }

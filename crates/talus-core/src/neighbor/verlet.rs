@@ -478,6 +478,11 @@ impl WallList {
                                 .or_else(|| saved.walls.get(&(id, wk, f)))
                                 .copied();
                             self.push_entry(i, w, PATCH | f, mesh.surface.geo(f as usize), h);
+                            // a non-convex body's regions on the patch (its one entry on this wall)
+                            if let (Some(r), Some(last)) = (saved.wall_regions.get(&(id, wk)), self.regions.last_mut())
+                            {
+                                last.clone_from(r);
+                            }
                             continue;
                         }
                         let mut patches: Vec<u32> = near

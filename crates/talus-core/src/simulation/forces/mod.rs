@@ -487,7 +487,8 @@ impl ForceCtx<'_> {
                     &self.poses[w as usize],
                     *material,
                     &l.wall_feature[w0 + a..w0 + a + n],
-                    (&mut wall_hist[g.clone()], &mut wall_active[g]),
+                    (&mut wall_hist[g.clone()], &mut wall_active[g.clone()]),
+                    wall_regions.get_mut(g).unwrap_or_default(),
                     &mut clip[0],
                     |k, c| sink(a + k, c),
                 );

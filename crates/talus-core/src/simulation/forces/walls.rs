@@ -273,6 +273,7 @@ impl ForceCtx<'_> {
         material: u32,
         patches: &[u32],
         (hist, active): (&mut [History], &mut [bool]),
+        regions: &mut [Vec<RegionHist>],
         clip: &mut ClipScratch,
         mut sink: impl FnMut(usize, (Vec3, Vec3, Real)),
     ) {
@@ -294,6 +295,23 @@ impl ForceCtx<'_> {
             mesh.tree.within(pose.to_reference(x), reach, &mut near);
         }
         for (k, &patch) in patches.iter().enumerate() {
+            if let (true, Some(nc), Some(reg)) =
+                (patch & PATCH != 0, nonconvex_of(self.shapes, p, i), regions.get_mut(k))
+            {
+                // a non-convex body over the middle of a flat patch: the plane's contacts, one
+                // per region, as on a plane wall
+                let (corner, n) = surf.geo((patch & !PATCH) as usize).plane();
+                let (point, n) = (pose.to_world(corner), pose.turn(n));
+                let normal = if n.dot(x - point) < 0.0 { -n } else { n };
+                match self.regions_wall(i, nc, (point, normal, pose), material, reg, clip) {
+                    Some(c) => {
+                        active[k] = true;
+                        sink(k, c);
+                    }
+                    None => hist[k] = History::default(),
+                }
+                continue;
+            }
             let g = if patch & PATCH != 0 {
                 // only faces of this flat patch in reach (listed so at the rebuild: a body on a
                 // finely meshed floor): the plane's contact, one clip however fine the mesh

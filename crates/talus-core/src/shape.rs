@@ -163,6 +163,16 @@ impl MeshShape {
         }
     }
 
+    /// The shape as convex parts, as the region code reads it: a convex shape is its one part;
+    /// `None` for a shape that is neither convex nor decomposed.
+    pub fn parts_view(&self) -> Option<crate::geometry::nonconvex::View<'_>> {
+        match (&self.convex, &self.nonconvex) {
+            (Some(c), _) => Some(crate::geometry::nonconvex::View::convex(c)),
+            (None, Some(n)) => Some(n.parts.view()),
+            (None, None) => None,
+        }
+    }
+
     /// Radius of the sphere of equal volume.
     pub fn equivalent_radius(&self) -> Real {
         (3.0 * self.volume / (4.0 * std::f64::consts::PI)).cbrt()

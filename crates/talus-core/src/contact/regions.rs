@@ -12,6 +12,7 @@
 //! ends its history.
 
 use super::History;
+use crate::geometry::nonconvex::Region;
 use crate::Real;
 
 /// The tag's second entry for a triangle of a non-convex body's surface touched by a sphere
@@ -80,6 +81,40 @@ pub fn hand_over(old: &[RegionHist], new: &[(&[[u32; 2]], Real)]) -> Vec<History
         }
     }
     out
+}
+
+/// One evaluation of a contact with several regions: each region `found` now is passed to
+/// `force` with the history [`hand_over`] gives it from `regions` (the last evaluation's); with
+/// `update` (the histories advance), `regions` becomes this evaluation's. Returns whether any
+/// region was found (none: the regions end).
+pub fn evaluate(
+    regions: &mut Vec<RegionHist>,
+    found: Vec<Region>,
+    update: bool,
+    mut force: impl FnMut(&Region, &mut History),
+) -> bool {
+    if found.is_empty() {
+        regions.clear();
+        return false;
+    }
+    let heirs: Vec<(&[[u32; 2]], Real)> = found
+        .iter()
+        .map(|r| (r.pairs.as_slice(), r.area_vector.length()))
+        .collect();
+    let mut hist = hand_over(regions, &heirs);
+    for (r, h) in found.iter().zip(&mut hist) {
+        force(r, h);
+    }
+    if update {
+        regions.clear();
+        regions.extend(
+            found
+                .into_iter()
+                .zip(hist)
+                .map(|(r, hist)| RegionHist { tags: r.pairs, hist }),
+        );
+    }
+    true
 }
 
 #[cfg(test)]

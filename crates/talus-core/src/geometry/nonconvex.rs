@@ -37,6 +37,8 @@ pub struct Parts {
     pub adj_start: Vec<u32>,
     /// See `adj_start`.
     pub adj: Vec<[u32; 2]>,
+    /// The largest part's bounding radius (the scale of the tolerances).
+    pub size: Real,
 }
 
 /// One connected region of the overlap.
@@ -50,6 +52,18 @@ pub struct Region {
     pub area_vector: Vec3,
     /// The part pairs (of A, of B) that make it, ascending.
     pub pairs: Vec<[u32; 2]>,
+}
+
+impl Region {
+    /// The region's geometry in the world, for a body (whose frame it is given in) at `x`
+    /// turned by `q`.
+    pub fn posed(&self, x: Vec3, q: Quat) -> crate::geometry::VolumeContact {
+        crate::geometry::VolumeContact {
+            volume: self.volume,
+            centre: x + q * self.centroid,
+            area_vector: q * self.area_vector,
+        }
+    }
 }
 
 /// A face two parts share: (part i, part k, the polygon, counter-clockwise about i's outward
@@ -455,6 +469,7 @@ impl Parts {
         let bound = dop(hull.vertices.iter().copied());
         let slabs = parts.iter().map(slabs_of).collect();
         let (adj_start, adj) = adjacency(parts.len(), &shared);
+        let size = parts.iter().map(|p| p.bounding_radius).fold(0.0, Real::max);
         Parts {
             parts,
             shared,
@@ -465,6 +480,7 @@ impl Parts {
             slabs,
             adj_start,
             adj,
+            size,
         }
     }
 
@@ -480,7 +496,7 @@ impl Parts {
             slabs: &self.slabs,
             adj_start: &self.adj_start,
             adj: &self.adj,
-            size: self.parts.iter().map(|p| p.bounding_radius).fold(0.0, Real::max),
+            size: self.size,
         }
     }
 
@@ -512,12 +528,8 @@ impl Parts {
                 .collect(),
             adj_start: self.adj_start.clone(),
             adj: self.adj.clone(),
+            size: self.size * s,
         }
-    }
-
-    /// Largest distance from the body's origin to a point of a part.
-    pub fn origin_radius(&self) -> Real {
-        self.parts.iter().map(|p| p.origin_radius).fold(0.0, Real::max)
     }
 }
 
@@ -870,26 +882,6 @@ pub fn cost_breakdown(a: View, b: View, q: Quat, t: Vec3, reps: usize, scratch: 
         }
     }
     let clip = t0.elapsed().as_secs_f64() / reps as f64;
-    let hits = cand
-        .iter()
-        .filter(|[i, j]| overlap_convex(&a.parts[*i as usize], &b.parts[*j as usize], q, t, scratch).is_some())
-        .count();
-    let deg: usize = cand
-        .iter()
-        .map(|[i, j]| a.shared_of(*i).len() + b.shared_of(*j).len())
-        .sum();
-    if std::env::var("TALUS_PROBE").is_ok() {
-        let (qi, ti) = (q.inverse(), -(q.inverse() * t));
-        let (mut la, mut lb) = (Vec::new(), Vec::new());
-        parts_near(a, b, (qi, ti), 0.0, &mut la);
-        parts_near(b, a, (q, t), 0.0, &mut lb);
-        eprintln!(
-            "near {} {} cand {} hits {hits} shared faces of the candidates {deg}",
-            la.len(),
-            lb.len(),
-            cand.len()
-        );
-    }
     let t0 = std::time::Instant::now();
     for _ in 0..reps {
         std::hint::black_box(overlap_regions(a, b, q, t, scratch));

@@ -182,11 +182,7 @@ impl Simulation {
             return None;
         }
         let view = |k: usize| match self.shapes.get(p.shape[k] as usize) {
-            Some(Shape::Mesh(m)) => match (&m.convex, &m.nonconvex) {
-                (Some(c), _) => Some(nonconvex::View::convex(c)),
-                (None, Some(n)) => Some(n.parts.view()),
-                _ => None,
-            },
+            Some(Shape::Mesh(m)) => m.parts_view(),
             _ => None,
         };
         let (a, b) = (view(i)?, view(j)?);

@@ -142,21 +142,7 @@ impl ConvexPolyhedron {
     /// The convex hull of `points` (quickhull with exact orientation, on the corners it uses).
     pub fn hull_of_points(points: &[Vec3]) -> Result<Self, String> {
         let tris = convex_hull(points).map_err(|e| format!("no convex hull: {e:?}"))?;
-        let mut remap = vec![u32::MAX; points.len()];
-        let mut vertices = Vec::new();
-        let triangles: Vec<[u32; 3]> = tris
-            .iter()
-            .map(|t| {
-                t.map(|i| {
-                    if remap[i as usize] == u32::MAX {
-                        remap[i as usize] = vertices.len() as u32;
-                        vertices.push(points[i as usize]);
-                    }
-                    remap[i as usize]
-                })
-            })
-            .collect();
-        let hull = TriMesh { vertices, triangles };
+        let (hull, _) = compacted(points, &tris);
         Self::build(&hull, CONVEX_TOLERANCE, Some(&hull.triangles))
     }
 
@@ -193,6 +179,26 @@ impl ConvexPolyhedron {
     }
 }
 
+/// The triangles `tris` (indices into `points`) as a mesh on the corners they use, with each
+/// point's new index (`u32::MAX`: not a corner).
+fn compacted(points: &[Vec3], tris: &[[u32; 3]]) -> (TriMesh, Vec<u32>) {
+    let mut remap = vec![u32::MAX; points.len()];
+    let mut vertices = Vec::new();
+    let triangles: Vec<[u32; 3]> = tris
+        .iter()
+        .map(|t| {
+            t.map(|i| {
+                if remap[i as usize] == u32::MAX {
+                    remap[i as usize] = vertices.len() as u32;
+                    vertices.push(points[i as usize]);
+                }
+                remap[i as usize]
+            })
+        })
+        .collect();
+    (TriMesh { vertices, triangles }, remap)
+}
+
 /// The hull of the mesh's vertices (its triangles `tris`) as a mesh of its own, the gap, and
 /// the hull's area.
 fn hull_gap(mesh: &TriMesh, precision: Real, tris: &[[u32; 3]]) -> (TriMesh, HullGap, Real) {
@@ -202,21 +208,7 @@ fn hull_gap(mesh: &TriMesh, precision: Real, tris: &[[u32; 3]]) -> (TriMesh, Hul
         .min(MAX_FIT_DEPTH * size)
         .max(CONVEX_TOLERANCE * size);
     // the hull on its own corners (compacted), and which mesh vertices are corners
-    let mut remap = vec![u32::MAX; mesh.vertices.len()];
-    let mut vertices = Vec::new();
-    let triangles: Vec<[u32; 3]> = tris
-        .iter()
-        .map(|t| {
-            t.map(|i| {
-                if remap[i as usize] == u32::MAX {
-                    remap[i as usize] = vertices.len() as u32;
-                    vertices.push(mesh.vertices[i as usize]);
-                }
-                remap[i as usize]
-            })
-        })
-        .collect();
-    let hull = TriMesh { vertices, triangles };
+    let (hull, remap) = compacted(&mesh.vertices, tris);
     // each hull face's plane, and the hull's area
     let mut area = 0.0;
     let planes: Vec<(Vec3, Real)> = (0..hull.triangles.len())

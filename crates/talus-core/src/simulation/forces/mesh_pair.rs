@@ -7,7 +7,7 @@ use crate::contact::regions::{self, RegionHist};
 use crate::contact::volumetric::{self, BodyState};
 use crate::contact::{ContactOptions, PairForce};
 use crate::geometry::convex::ClipScratch;
-use crate::geometry::{mesh_mesh, nonconvex, VolumeContact};
+use crate::geometry::{mesh_mesh, nonconvex};
 use crate::material::PairTable;
 use crate::particles::Particles;
 use crate::shape::Shape;
@@ -70,40 +70,17 @@ pub(super) fn regions_contact(
     let (xi, qi) = (p.pos[i], p.orient[i]);
     let inv = qi.inverse();
     let found = nonconvex::overlap_regions_cached(a, b, inv * p.orient[j], inv * (xj - xi), cache, clip);
-    if found.is_empty() {
-        regions.clear();
-        return None;
-    }
-    let heirs: Vec<(&[[u32; 2]], Real)> = found
-        .iter()
-        .map(|r| (r.pairs.as_slice(), r.area_vector.length()))
-        .collect();
-    let mut hist = regions::hand_over(regions, &heirs);
     let par = table.get(p.material[i] as usize, p.material[j] as usize);
     let c_l = 0.5 * (curvature_of(shapes, p, i) + curvature_of(shapes, p, j));
     let (bi, bj) = (body(p, i), BodyState { x: xj, ..body(p, j) });
     let mut sum = PairForce::default();
     let mut deepest: Real = 0.0;
-    for (r, h) in found.iter().zip(&mut hist) {
-        let g = VolumeContact {
-            volume: r.volume,
-            centre: xi + qi * r.centroid,
-            area_vector: qi * r.area_vector,
-        };
-        let (f, delta) = volumetric::force(par, opt, &g, &bi, &bj, c_l, false, h, dt, update);
+    let touching = regions::evaluate(regions, found, update, |r, h| {
+        let (f, delta) = volumetric::force(par, opt, &r.posed(xi, qi), &bi, &bj, c_l, false, h, dt, update);
         sum.force += f.force;
         sum.torque_i += f.torque_i;
         sum.torque_j += f.torque_j;
         deepest = deepest.max(delta);
-    }
-    if update {
-        regions.clear();
-        regions.extend(
-            found
-                .into_iter()
-                .zip(hist)
-                .map(|(r, hist)| RegionHist { tags: r.pairs, hist }),
-        );
-    }
-    Some((sum, deepest))
+    });
+    touching.then_some((sum, deepest))
 }

@@ -822,11 +822,7 @@ fn convex_of<'a>(shapes: &'a [Shape], p: &Particles, i: usize) -> Option<&'a Con
 #[inline]
 fn parts_of<'a>(shapes: &'a [Shape], p: &Particles, i: usize) -> Option<crate::geometry::nonconvex::View<'a>> {
     match shapes.get(p.shape[i] as usize) {
-        Some(Shape::Mesh(m)) => match (&m.convex, &m.nonconvex) {
-            (Some(c), _) => Some(crate::geometry::nonconvex::View::convex(c)),
-            (None, Some(n)) => Some(n.parts.view()),
-            (None, None) => None,
-        },
+        Some(Shape::Mesh(m)) => m.parts_view(),
         _ => None,
     }
 }

@@ -136,7 +136,7 @@ pub(super) fn contact_nonconvex(
     let r = p.radius[s];
     let qb = p.orient[b];
     let y = qb.inverse() * (p.pos[s] - xb);
-    let reach = nc.parts.origin_radius() + r;
+    let reach = nc.parts.hull.origin_radius + r;
     if y.length_squared() > reach * reach {
         regions.clear();
         return None;

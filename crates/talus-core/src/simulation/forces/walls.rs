@@ -96,34 +96,20 @@ impl ForceCtx<'_> {
     ) -> Option<(Vec3, Vec3, Real)> {
         let p = self.p;
         let (x, q) = (p.pos[i], p.orient[i]);
-        let found = if normal.dot(x - point) > nc.parts.origin_radius() * (1.0 + 1e-9) {
+        let found = if normal.dot(x - point) > nc.parts.hull.origin_radius * (1.0 + 1e-9) {
             Vec::new()
         } else {
             nonconvex::halfspace_regions(nc.parts.view(), q.inverse() * normal, normal.dot(point - x), clip)
         };
-        if found.is_empty() {
-            regions.clear();
-            return None;
-        }
-        let heirs: Vec<(&[[u32; 2]], Real)> = found
-            .iter()
-            .map(|r| (r.pairs.as_slice(), r.area_vector.length()))
-            .collect();
-        let mut hist = regions::hand_over(regions, &heirs);
         let (mut f, mut t, mut deepest) = (Vec3::ZERO, Vec3::ZERO, 0.0 as Real);
-        for (r, h) in found.iter().zip(&mut hist) {
-            let g = VolumeContact {
-                volume: r.volume,
-                centre: x + q * r.centroid,
-                area_vector: q * r.area_vector,
-            };
+        let touching = regions::evaluate(regions, found, self.update, |r, h| {
             let (fr, tr, d) = body_wall_force(
                 p,
                 self.shapes,
                 self.table,
                 &self.opt,
                 i,
-                &g,
+                &r.posed(x, q),
                 (pose, material),
                 h,
                 self.dt,
@@ -132,17 +118,8 @@ impl ForceCtx<'_> {
             f += fr;
             t += tr;
             deepest = deepest.max(d);
-        }
-        if self.update {
-            regions.clear();
-            regions.extend(
-                found
-                    .into_iter()
-                    .zip(hist)
-                    .map(|(r, hist)| RegionHist { tags: r.pairs, hist }),
-            );
-        }
-        Some((f, t, deepest))
+        });
+        touching.then_some((f, t, deepest))
     }
 
     /// Sphere `i` against the listed triangles `features` of a wall mesh (ascending), with

@@ -61,6 +61,15 @@ int32_t talus_cfd_overlap_view(const TalusCfd *h, int64_t n, int32_t *cells, int
 /* Fills lambda (n_cells values) with the bodies' solid fraction of every cell. */
 int32_t talus_cfd_fill_lambda(const TalusCfd *h, int32_t n_cells, double *lambda);
 
+/* For each of n_points points (points, xyz each), the index of the body whose true surface
+   contains it, or −1, into body (the sharp forcing's solid cells). */
+int32_t talus_cfd_inside(const TalusCfd *h, int32_t n_points, const double *points, int32_t *body);
+
+/* For each of n_rays rays (origins and unit dirs, xyz each), the distance at which it
+   first enters a body's true surface, within max_t, into t, and that body's index into
+   body; max_t and −1 where it enters none (0 for a ray starting inside a body). */
+int32_t talus_cfd_ray_entry(const TalusCfd *h, int32_t n_rays, const double *origins, const double *dirs, double max_t, double *t, int32_t *body);
+
 /* Per body, this rank's Σ λ f V and Σ (x_s − x_b) × λ f V for a force density f (3 per
    cell): out gets 6 values per body (force xyz, torque xyz). */
 int32_t talus_cfd_partial_loads(const TalusCfd *h, int32_t n_cells, const double *f, int32_t n_bodies, double *out);
@@ -76,6 +85,12 @@ int32_t talus_cfd_update_forcing(const TalusCfd *h, int32_t n_cells, const doubl
 /* Sets the fluid's force and torque on every body (6 values per body), held over the coming
    talus_cfd_advance calls until set again. */
 int32_t talus_cfd_set_loads(TalusCfd *h, int32_t n_bodies, const double *loads);
+
+/* talus_cfd_set_trial under-relaxed: the new target is u + ω (G − u) with u the previous
+   target and G what talus_cfd_set_trial would set; ω = omega0 (in (0, 1]) at a step's first
+   call, then Aitken's factor from the body's last two residuals (docs/interface.md). The same
+   fixed point, reached where the plain iteration would diverge. */
+int32_t talus_cfd_set_trial_relaxed(TalusCfd *h, int32_t n_bodies, const double *loads, double dt, double omega0, double *change);
 
 /* Sets every body's forcing target (used by talus_cfd_body_velocity and
    talus_cfd_update_forcing until the next talus_cfd_advance) to the velocity and spin it

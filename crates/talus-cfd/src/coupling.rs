@@ -134,6 +134,10 @@ pub struct Coupling {
     /// Forcing targets until the next `advance`: each body's trial velocity and spin
     /// ([`Coupling::set_trial`]); `None`: the bodies' own.
     trial: Option<Vec<[Vec3; 2]>>,
+    /// The relaxed trial iteration's state within a step ([`Coupling::set_trial_relaxed`]): per
+    /// body the last residual (velocity, spin × radius) and relaxation factor; empty at the
+    /// step's first call.
+    aitken: Vec<([f64; 6], f64)>,
     /// The forcing's offset [m] ([`Coupling::set_forcing_offset`]), with the inflated polytopes
     /// of the spheres (by radius bits) and of the mesh shapes (by shape index).
     offset: f64,
@@ -146,6 +150,71 @@ pub struct Coupling {
     shape_names: Vec<String>,
     wall_names: Vec<String>,
     output: Option<(talus_io::output::Output, talus_io::output::RunInfo, std::time::Instant)>,
+}
+
+/// A body's true surface, posed.
+enum Surface<'a> {
+    Sphere {
+        x: Vec3,
+        r: f64,
+    },
+    Polytope {
+        x: Vec3,
+        q: talus_core::Quat,
+        c: &'a ConvexPolyhedron,
+    },
+}
+
+impl Surface<'_> {
+    fn contains(&self, y: Vec3) -> bool {
+        match self {
+            Surface::Sphere { x, r } => (y - *x).length_squared() < r * r,
+            Surface::Polytope { x, q, c } => {
+                let b = q.inverse() * (y - *x);
+                c.faces.iter().all(|f| f.normal.dot(b) < f.offset)
+            }
+        }
+    }
+
+    /// The distance t ≥ 0 along the ray o + t d (d a unit vector) at which it enters the body
+    /// (0 when o is inside), or `None` when it misses.
+    fn entry(&self, o: Vec3, d: Vec3) -> Option<f64> {
+        match self {
+            Surface::Sphere { x, r } => {
+                // |o - x + t d|² = r²
+                let m = o - *x;
+                let b = m.dot(d);
+                let c = m.length_squared() - r * r;
+                if c < 0.0 {
+                    return Some(0.0);
+                }
+                let disc = b * b - c;
+                if disc < 0.0 || b > 0.0 {
+                    return None;
+                }
+                Some(-b - disc.sqrt())
+            }
+            Surface::Polytope { x, q, c } => {
+                // the ray clipped by every face's half-space n · y ≤ offset
+                let qi = q.inverse();
+                let (y0, e) = (qi * (o - *x), qi * d);
+                let (mut enter, mut leave) = (0.0_f64, f64::INFINITY);
+                for f in &c.faces {
+                    let (h, s) = (f.offset - f.normal.dot(y0), f.normal.dot(e));
+                    if s == 0.0 {
+                        if h < 0.0 {
+                            return None;
+                        }
+                    } else if s < 0.0 {
+                        enter = enter.max(h / s);
+                    } else {
+                        leave = leave.min(h / s);
+                    }
+                }
+                (enter <= leave).then_some(enter)
+            }
+        }
+    }
 }
 
 /// Subdivisions of the icosahedron that stands for a sphere in λ: 1280 faces, edges of 0.09 R.
@@ -209,6 +278,7 @@ impl Coupling {
             scratch: ClipScratch::default(),
             spheres,
             trial: None,
+            aitken: Vec::new(),
             offset: 0.0,
             inflated_spheres: Vec::new(),
             inflated_shapes: Vec::new(),
@@ -511,6 +581,7 @@ impl Coupling {
             return Err(format!("dt = {dt} must be positive and the loads finite"));
         }
         let before = self.targets();
+        let radius = self.body_radii();
         let idx = self.indices();
         let p = self.sim.particles();
         let mut out = Vec::with_capacity(idx.len());
@@ -533,15 +604,73 @@ impl Coupling {
                 };
                 (v, w)
             };
-            let r = p.radius[i].max(match self.sim.shapes().get(p.shape[i] as usize) {
-                Some(Shape::Mesh(m)) => m.bounding_radius,
-                _ => 0.0,
-            });
-            change = change.max((v - before[b][1]).length() + (w - before[b][2]).length() * r);
+            change = change.max((v - before[b][1]).length() + (w - before[b][2]).length() * radius[b]);
             out.push([v, w]);
         }
         self.trial = Some(out);
         Ok(change)
+    }
+
+    /// [`Coupling::set_trial`] under-relaxed: the new target is u + ω (G − u), u the previous
+    /// target and G what `set_trial` gives, with ω = `omega0` at a step's first call and then
+    /// Aitken's factor from the last two residuals r = G − u of each body (Küttler & Wall
+    /// 2008), ω = −ω' r'·(r − r') / |r − r'|², kept within [0.02, 2]. The fixed point is the
+    /// same; the iteration converges where the loads respond to the target more strongly than
+    /// the body's mass resists (a forcing whose loads carry a large numerical added mass, as the
+    /// sharp forcing's do on coarse grids: docs/cfd-coupling.md). Returns the largest change of
+    /// a target, as `set_trial`.
+    pub fn set_trial_relaxed(&mut self, loads: &[f64], dt: f64, omega0: f64) -> Result<f64, String> {
+        if !(omega0 > 0.0 && omega0 <= 1.0) {
+            return Err(format!("the first relaxation factor {omega0} must lie in (0, 1]"));
+        }
+        let before = self.targets();
+        self.set_trial(loads, dt)?;
+        let g = self.trial.take().unwrap_or_default();
+        let radius = self.body_radii();
+        let first = self.aitken.len() != g.len();
+        let mut out = Vec::with_capacity(g.len());
+        let mut state = Vec::with_capacity(g.len());
+        let mut change: f64 = 0.0;
+        for (b, [gv, gw]) in g.iter().enumerate() {
+            let (u, w) = (before[b][1], before[b][2]);
+            let (dv, dw) = (*gv - u, (*gw - w) * radius[b]);
+            let r = [dv.x, dv.y, dv.z, dw.x, dw.y, dw.z];
+            let omega = if first {
+                omega0
+            } else {
+                let (rp, wp) = self.aitken[b];
+                let d: Vec<f64> = (0..6).map(|k| r[k] - rp[k]).collect();
+                let dd: f64 = d.iter().map(|x| x * x).sum();
+                let rd: f64 = (0..6).map(|k| rp[k] * d[k]).sum();
+                if dd > 0.0 {
+                    (-wp * rd / dd).clamp(0.02, 2.0)
+                } else {
+                    wp
+                }
+            };
+            let (v, s) = (u + (*gv - u) * omega, w + (*gw - w) * omega);
+            change = change.max((v - u).length() + (s - w).length() * radius[b]);
+            out.push([v, s]);
+            state.push((r, omega));
+        }
+        self.trial = Some(out);
+        self.aitken = state;
+        Ok(change)
+    }
+
+    /// Each body's radius for comparing spins with velocities: a sphere's, a mesh body's
+    /// bounding radius.
+    fn body_radii(&self) -> Vec<f64> {
+        let p = self.sim.particles();
+        self.indices()
+            .into_iter()
+            .map(|i| {
+                p.radius[i].max(match self.sim.shapes().get(p.shape[i] as usize) {
+                    Some(Shape::Mesh(m)) => m.bounding_radius,
+                    _ => 0.0,
+                })
+            })
+            .collect()
     }
 
     /// The forcing targets (velocity, spin) per body: the trial ones when set, else the
@@ -581,11 +710,108 @@ impl Coupling {
         }
         let n = n.round() as u64;
         self.trial = None;
+        self.aitken.clear();
         self.sim.advance(n);
         if let Some(why) = self.sim.instability() {
             return Err(format!("the DEM became unstable: {why:?}"));
         }
         Ok(n)
+    }
+
+    /// The bodies' true surfaces where they are now (not inflated by the forcing offset): a
+    /// sphere exactly, a mesh body as its convex polytope; body order.
+    fn surfaces(&self) -> Result<Vec<Surface<'_>>, String> {
+        let p = self.sim.particles();
+        self.indices()
+            .into_iter()
+            .map(|i| {
+                if !p.rigid[i] {
+                    return Ok(Surface::Sphere {
+                        x: p.pos[i],
+                        r: p.radius[i],
+                    });
+                }
+                match self.sim.shapes().get(p.shape[i] as usize) {
+                    Some(Shape::Mesh(m)) => match &m.convex {
+                        Some(c) => Ok(Surface::Polytope {
+                            x: p.pos[i],
+                            q: p.orient[i],
+                            c,
+                        }),
+                        None => Err(format!("body {} is not convex", p.id[i])),
+                    },
+                    _ => Err(format!("body {} has no mesh shape", p.id[i])),
+                }
+            })
+            .collect()
+    }
+
+    /// For each point (xyz in `points`), the index of the body whose true surface contains it,
+    /// or −1 (the sharp forcing's solid cells: docs/cfd-coupling.md, "The sharp forcing").
+    pub fn inside(&self, points: &[f64], out: &mut [i32]) -> Result<(), String> {
+        if points.len() != 3 * out.len() {
+            return Err(format!(
+                "{} coordinates for {} points (3 each)",
+                points.len(),
+                out.len()
+            ));
+        }
+        let surfaces = self.surfaces()?;
+        for (k, o) in out.iter_mut().enumerate() {
+            let y = Vec3::new(points[3 * k], points[3 * k + 1], points[3 * k + 2]);
+            if !y.is_finite() {
+                return Err(format!("point {k} is not finite"));
+            }
+            *o = surfaces.iter().position(|s| s.contains(y)).map_or(-1, |b| b as i32);
+        }
+        Ok(())
+    }
+
+    /// For each ray (origin and unit direction, xyz each), the distance along it at which it
+    /// first enters a body's true surface, if within `max_t`, and that body's index; else
+    /// `max_t` and −1. A ray that starts inside a body enters it at 0.
+    pub fn ray_entry(
+        &self,
+        origins: &[f64],
+        dirs: &[f64],
+        max_t: f64,
+        t: &mut [f64],
+        body: &mut [i32],
+    ) -> Result<(), String> {
+        let n = t.len();
+        if origins.len() != 3 * n || dirs.len() != 3 * n || body.len() != n {
+            return Err(format!(
+                "{} origin and {} direction coordinates, {} bodies for {n} rays (3, 3, 1 each)",
+                origins.len(),
+                dirs.len(),
+                body.len()
+            ));
+        }
+        if !(max_t.is_finite() && max_t >= 0.0) {
+            return Err(format!("the largest distance {max_t} must be finite and at least 0"));
+        }
+        let surfaces = self.surfaces()?;
+        for k in 0..n {
+            let o = Vec3::new(origins[3 * k], origins[3 * k + 1], origins[3 * k + 2]);
+            let d = Vec3::new(dirs[3 * k], dirs[3 * k + 1], dirs[3 * k + 2]);
+            if !o.is_finite() || !d.is_finite() || (d.length() - 1.0).abs() > 1e-9 {
+                return Err(format!(
+                    "ray {k}: the origin must be finite and the direction a unit vector"
+                ));
+            }
+            let (mut best, mut hit) = (max_t, -1);
+            for (b, s) in surfaces.iter().enumerate() {
+                if let Some(e) = s.entry(o, d) {
+                    if e <= best && (hit < 0 || e < best) {
+                        best = e;
+                        hit = b as i32;
+                    }
+                }
+            }
+            t[k] = best;
+            body[k] = hit;
+        }
+        Ok(())
     }
 
     /// Each body's centre of mass, velocity and angular velocity (world), in body order.

@@ -319,6 +319,57 @@ pub unsafe extern "C" fn talus_cfd_fill_lambda(h: *const TalusCfd, n_cells: i32,
     })
 }
 
+/// For each of `n_points` points (`points`, xyz each), the index of the body whose true surface
+/// contains it, or −1, into `body` (the sharp forcing's solid cells).
+///
+/// # Safety
+/// `points` must hold 3 `n_points` values, `body` `n_points`.
+#[no_mangle]
+pub unsafe extern "C" fn talus_cfd_inside(
+    h: *const TalusCfd,
+    n_points: i32,
+    points: *const f64,
+    body: *mut i32,
+) -> i32 {
+    guard(|| {
+        // SAFETY: the caller's handle and buffers
+        unsafe {
+            let h = handle(h)?;
+            let n = count(n_points, "n_points")?;
+            let (x, out) = (input(points, 3 * n, "points")?, output(body, n, "body")?);
+            h.run.inside(x, out).map_err(bad)
+        }
+    })
+}
+
+/// For each of `n_rays` rays (`origins` and unit `dirs`, xyz each), the distance at which it
+/// first enters a body's true surface, within `max_t`, into `t`, and that body's index into
+/// `body`; `max_t` and −1 where it enters none (0 for a ray starting inside a body).
+///
+/// # Safety
+/// `origins` and `dirs` must hold 3 `n_rays` values, `t` and `body` `n_rays`.
+#[no_mangle]
+pub unsafe extern "C" fn talus_cfd_ray_entry(
+    h: *const TalusCfd,
+    n_rays: i32,
+    origins: *const f64,
+    dirs: *const f64,
+    max_t: f64,
+    t: *mut f64,
+    body: *mut i32,
+) -> i32 {
+    guard(|| {
+        // SAFETY: the caller's handle and buffers
+        unsafe {
+            let h = handle(h)?;
+            let n = count(n_rays, "n_rays")?;
+            let (o, d) = (input(origins, 3 * n, "origins")?, input(dirs, 3 * n, "dirs")?);
+            let (t, b) = (output(t, n, "t")?, output(body, n, "body")?);
+            h.run.ray_entry(o, d, max_t, t, b).map_err(bad)
+        }
+    })
+}
+
 /// Per body, this rank's Σ λ f V and Σ (x_s − x_b) × λ f V for a force density `f` (3 per
 /// cell): `out` gets 6 values per body (force xyz, torque xyz).
 ///
@@ -398,6 +449,36 @@ pub unsafe extern "C" fn talus_cfd_set_loads(h: *mut TalusCfd, n_bodies: i32, lo
             let h = handle_mut(h)?;
             let loads = input(loads, 6 * count(n_bodies, "n_bodies")?, "loads")?;
             h.run.set_loads(loads).map_err(bad)
+        }
+    })
+}
+
+/// `talus_cfd_set_trial` under-relaxed: the new target is u + ω (G − u) with u the previous
+/// target and G what `talus_cfd_set_trial` would set; ω = `omega0` (in (0, 1]) at a step's first
+/// call, then Aitken's factor from the body's last two residuals (docs/interface.md). The same
+/// fixed point, reached where the plain iteration would diverge.
+///
+/// # Safety
+/// `loads` must hold 6 `n_bodies` values; `change` must be null or point to a double.
+#[no_mangle]
+pub unsafe extern "C" fn talus_cfd_set_trial_relaxed(
+    h: *mut TalusCfd,
+    n_bodies: i32,
+    loads: *const f64,
+    dt: f64,
+    omega0: f64,
+    change: *mut f64,
+) -> i32 {
+    guard(|| {
+        // SAFETY: the caller's handle and buffers
+        unsafe {
+            let h = handle_mut(h)?;
+            let loads = input(loads, 6 * count(n_bodies, "n_bodies")?, "loads")?;
+            let c = h.run.set_trial_relaxed(loads, dt, omega0).map_err(bad)?;
+            if !change.is_null() {
+                *change = c;
+            }
+            Ok(())
         }
     })
 }

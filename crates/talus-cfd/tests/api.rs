@@ -798,3 +798,199 @@ fn the_coupled_run_writes_a_talus_run_directory() {
     assert_eq!(unsafe { talus_cfd_open_output(h, null()) }, TALUS_CFD_BAD_ARGUMENT);
     unsafe { talus_cfd_destroy(h) };
 }
+
+/// `talus_cfd_inside` and `talus_cfd_ray_entry` see the bodies' true surfaces: the rotated cube
+/// (its entry points lie on its surface, found again by bisection on `inside`) and a sphere
+/// (the entry distance in closed form), a ray that misses, one from inside; bad arguments are
+/// refused with a message.
+#[test]
+fn the_true_surfaces_for_the_sharp_forcing() {
+    let d = tmp("surface");
+    let h = create(&scene(&d, ""));
+    assert!(!h.is_null(), "{}", last_error());
+    let c = [0.0213, 0.0187, 0.0201];
+    let inside = |p: [f64; 3]| {
+        let mut b = 7;
+        assert_eq!(
+            unsafe { talus_cfd_inside(h, 1, p.as_ptr(), &mut b) },
+            TALUS_CFD_OK,
+            "{}",
+            last_error()
+        );
+        b
+    };
+    let entry = |o: [f64; 3], e: [f64; 3], max_t: f64| {
+        let (mut t, mut b) = (0.0, 7);
+        let s = unsafe { talus_cfd_ray_entry(h, 1, o.as_ptr(), e.as_ptr(), max_t, &mut t, &mut b) };
+        assert_eq!(s, TALUS_CFD_OK, "{}", last_error());
+        (t, b)
+    };
+    assert_eq!(inside(c), 0);
+    assert_eq!(inside([c[0] + 0.009, c[1], c[2]]), -1); // beyond the half-diagonal
+    assert_eq!(inside([c[0] + 0.004, c[1], c[2]]), 0); // within the inradius
+                                                       // rays from points around the cube towards its centre (off by a little) enter it where
+                                                       // `inside` changes
+    let mut rng = 12345u64;
+    let mut next = || {
+        rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (rng >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for _ in 0..200 {
+        let o = [c[0] + 0.03 * next(), c[1] + 0.03 * next(), c[2] + 0.03 * next()];
+        if inside(o) == 0 {
+            assert_eq!(entry(o, [1.0, 0.0, 0.0], 1.0), (0.0, 0));
+            continue;
+        }
+        let aim = [
+            c[0] + 0.004 * next() - o[0],
+            c[1] + 0.004 * next() - o[1],
+            c[2] + 0.004 * next() - o[2],
+        ];
+        let l = (aim[0] * aim[0] + aim[1] * aim[1] + aim[2] * aim[2]).sqrt();
+        let e = [aim[0] / l, aim[1] / l, aim[2] / l];
+        let (t, b) = entry(o, e, 1.0);
+        assert_eq!(b, 0);
+        let at = |s: f64| [o[0] + s * e[0], o[1] + s * e[1], o[2] + s * e[2]];
+        let (mut lo, mut hi) = (0.0, l);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if inside(at(mid)) == 0 {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        assert!((t - hi).abs() < 1e-12, "entry {t} against bisection {hi}");
+        // not reached within a shorter distance; away from the body it misses
+        assert_eq!(entry(o, e, 0.99 * t), (0.99 * t, -1));
+        assert_eq!(entry(o, [-e[0], -e[1], -e[2]], 1.0), (1.0, -1));
+    }
+    // bad arguments
+    let (mut t, mut b) = (0.0, 0);
+    let o = [0.0, 0.0, 0.0];
+    for (e, max_t) in [
+        ([2.0, 0.0, 0.0], 1.0),
+        ([f64::NAN, 0.0, 0.0], 1.0),
+        ([1.0, 0.0, 0.0], -1.0),
+        ([1.0, 0.0, 0.0], f64::INFINITY),
+    ] {
+        let s = unsafe { talus_cfd_ray_entry(h, 1, o.as_ptr(), e.as_ptr(), max_t, &mut t, &mut b) };
+        assert_eq!(s, TALUS_CFD_BAD_ARGUMENT);
+        assert!(!last_error().is_empty());
+    }
+    assert_eq!(
+        unsafe { talus_cfd_ray_entry(h, 1, null(), o.as_ptr(), 1.0, &mut t, &mut b) },
+        TALUS_CFD_BAD_ARGUMENT
+    );
+    assert_eq!(
+        unsafe { talus_cfd_inside(h, 1, null(), &mut b) },
+        TALUS_CFD_BAD_ARGUMENT
+    );
+    assert_eq!(
+        unsafe { talus_cfd_inside(h, -1, o.as_ptr(), &mut b) },
+        TALUS_CFD_BAD_ARGUMENT
+    );
+    let nan = [f64::NAN, 0.0, 0.0];
+    assert_eq!(
+        unsafe { talus_cfd_inside(h, 1, nan.as_ptr(), &mut b) },
+        TALUS_CFD_BAD_ARGUMENT
+    );
+    assert_eq!(
+        unsafe { talus_cfd_inside(null(), 1, o.as_ptr(), &mut b) },
+        TALUS_CFD_BAD_ARGUMENT
+    );
+    unsafe { talus_cfd_destroy(h) };
+
+    // a sphere of radius 5 mm: the entry distance in closed form
+    let text = std::fs::read_to_string(d.join("scene.toml")).unwrap().replace(
+        "[shapes.cube]\nkind = \"mesh\"\nfile = \"cube.stl\"",
+        "[shapes.cube]\nkind = \"sphere\"\ndiameter = 0.01",
+    );
+    std::fs::write(d.join("body.csv"), "id,x,y,z\n3,0.0203,0.0191,0.0207\n").unwrap();
+    std::fs::write(d.join("sphere.toml"), text).unwrap();
+    let h = create(&d.join("sphere.toml"));
+    assert!(!h.is_null(), "{}", last_error());
+    let o = [0.0203 - 0.02, 0.0191 + 0.003, 0.0207];
+    let (mut t, mut b) = (0.0, 7);
+    let e = [1.0, 0.0, 0.0];
+    assert_eq!(
+        unsafe { talus_cfd_ray_entry(h, 1, o.as_ptr(), e.as_ptr(), 1.0, &mut t, &mut b) },
+        TALUS_CFD_OK
+    );
+    let want = 0.02 - (0.005f64 * 0.005 - 0.003 * 0.003).sqrt();
+    assert_eq!(b, 0);
+    assert!((t - want).abs() < 1e-15, "{t} against {want}");
+    let inner = [0.0203 + 0.004, 0.0191, 0.0207];
+    assert_eq!(unsafe { talus_cfd_inside(h, 1, inner.as_ptr(), &mut b) }, TALUS_CFD_OK);
+    assert_eq!(b, 0);
+    unsafe { talus_cfd_destroy(h) };
+}
+
+/// The relaxed body iteration: a fluid load −K v on the target velocity v with K dt = 3 m (a
+/// numerical added mass three times the body's) makes the plain iteration's error grow
+/// threefold per call, while `talus_cfd_set_trial_relaxed` reaches the fixed point
+/// v = (v₀ − g dt)/4 to round-off within eight calls; advance starts the next step afresh; a bad
+/// first factor is refused.
+#[test]
+fn the_relaxed_trial_iteration_reaches_the_fixed_point_the_plain_one_misses() {
+    let d = tmp("relaxed");
+    let h = create(&scene(&d, ""));
+    assert!(!h.is_null(), "{}", last_error());
+    let (mut vb, mut mb) = (0.0, 0.0);
+    assert_eq!(unsafe { talus_cfd_body_volumes(h, 1, &mut vb, &mut mb) }, TALUS_CFD_OK);
+    let dt = 2e-3;
+    let k = 3.0 * mb / dt;
+    let target = || {
+        let (mut v, mut w) = ([0.0; 3], [0.0; 3]);
+        assert_eq!(
+            unsafe { talus_cfd_trial_states(h, 1, v.as_mut_ptr(), w.as_mut_ptr()) },
+            TALUS_CFD_OK
+        );
+        v[1]
+    };
+    // the fluid load: no gravity compensation (the DEM adds m g), a drag −K v on the target
+    let load = |v: f64| [0.0, -k * v, 0.0, 0.0, 0.0, 0.0];
+    let fixed = -9.81 * dt / 4.0;
+    let mut plain = Vec::new();
+    for _ in 0..6 {
+        let l = load(target());
+        assert_eq!(
+            unsafe { talus_cfd_set_trial(h, 1, l.as_ptr(), dt, null_mut()) },
+            TALUS_CFD_OK
+        );
+        plain.push((target() - fixed).abs());
+    }
+    assert!(
+        plain[5] > 100.0 * plain[0],
+        "the plain iteration should diverge here: {plain:?}"
+    );
+    // advance with no load clears the targets; the relaxed iteration from the body's own velocity
+    let zero = [0.0; 6];
+    assert_eq!(unsafe { talus_cfd_set_loads(h, 1, zero.as_ptr()) }, TALUS_CFD_OK);
+    assert_eq!(unsafe { talus_cfd_advance(h, 1e-5) }, TALUS_CFD_OK);
+    let (_, _, v) = states(h);
+    let v0 = v[1];
+    // v = v₀ − g dt − (K dt / m) v
+    let fixed = (v0 - 9.81 * dt) / 4.0;
+    let mut errors = Vec::new();
+    for _ in 0..8 {
+        let l = load(target());
+        let mut change = f64::NAN;
+        let s = unsafe { talus_cfd_set_trial_relaxed(h, 1, l.as_ptr(), dt, 0.5, &mut change) };
+        assert_eq!(s, TALUS_CFD_OK, "{}", last_error());
+        assert!(change.is_finite());
+        errors.push((target() - fixed).abs());
+    }
+    assert!(
+        errors[7] < 1e-12 * fixed.abs(),
+        "the relaxed iteration should converge: {errors:?}"
+    );
+    for bad in [0.0, -0.5, 1.5, f64::NAN] {
+        let l = load(0.0);
+        assert_eq!(
+            unsafe { talus_cfd_set_trial_relaxed(h, 1, l.as_ptr(), dt, bad, null_mut()) },
+            TALUS_CFD_BAD_ARGUMENT
+        );
+    }
+    unsafe { talus_cfd_destroy(h) };
+}

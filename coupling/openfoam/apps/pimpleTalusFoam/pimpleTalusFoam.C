@@ -9,24 +9,32 @@
 
     One time step:
       1. Talus gives lambda and the solid centroid of every (cell, body) pair
-         at the bodies' pose (the bodies inflated by forcingOffset cells, 0.2
-         by default); M0 = sum lambda U V per body (and its moment), the
-         momentum of the fluid inside each body at the start.
-      2. Outer correctors: the momentum predictor with the forcing implicit,
+         at the bodies' pose (with the blend, the bodies inflated by
+         forcingOffset cells, 0.2 by default); M0 = sum lambda U V per body (and
+         its moment), the momentum of the fluid inside each body at the start.
+         The sharp forcing (the default, sharpForcing.H) finds its solid and
+         interface cells and their interpolation lines.
+      2. Outer correctors: the momentum predictor with the forcing implicit:
+         the sharp forcing's rows (the solid cells move with the body, the
+         interface cells take the quadratic interpolation through the surface's
+         velocity and the fluid beyond), or the blend,
          chi (u_b - U) with chi = A_s lambda/(1 - lambda), A_s the diagonal
          of the spatial operator and u_b the bodies' rigid velocity at their
          trial velocity (lambda-weighted where bodies share a cell), so that a
          covered cell's velocity becomes the blend lambda u_b + (1 - lambda) U~
          of the bodies' motion and of what its neighbours give it, however its
-         neighbours are forced too; the forcing it took, f = chi (u_b - U),
-         then enters the pressure correction explicitly, in the flux
+         neighbours are forced too; the forcing either took (for the sharp
+         rows the residual of the cells' own equation, for the blend
+         f = chi (u_b - U)) then enters the pressure correction explicitly,
+         in the flux
          (rA f)_f . S_f and in U = HbyA - rA grad p + rA f, with the fluid's
          own diagonal (no contrast across the bodies' surfaces).
       3. The body equation of Kempe & Froehlich (2012) from the loads:
          F = rho_f (-sum f V + (M - M0)/dt) - rho_f V_b g, and the same form
          for the torque; the trial velocity of the next corrector follows
          from F, the DEM's last contact and gravity forces and the body's
-         mass and inertia (talus_cfd_set_trial).
+         mass and inertia (talus_cfd_set_trial; under-relaxed with Aitken's
+         factor for the sharp forcing, talus_cfd_set_trial_relaxed).
       4. The DEM advances over dt with F frozen (its own sub-steps and
          contacts); on several processors each holds the whole DEM, the
          loads are summed over processors and the replicated states are
@@ -35,8 +43,9 @@
     Case: the usual p and U, constant/transportProperties with nu and rho,
     constant/talus.toml the Talus scene of the bodies (its gravity is the
     buoyancy's), system/fvSolution PIMPLE as for pimpleFoam (the momentum
-    predictor always runs; forcingOffset, forcingStrength, ddtCorr and
-    transposedStress optional: 0.2, 1, yes, yes; symmetryPatches, the
+    predictor always runs; forcing (sharp or blend), forcingOffset and
+    forcingStrength (the blend's), ddtCorr and transposedStress optional:
+    sharp, 0.2, 1, yes, yes; symmetryPatches, the
     patches that are mirror planes through every body's centre, optional:
     the bodies' loads are then their whole's). Writes lambda
     and f with the fields, postProcessing/talus/bodies.dat (one line per
@@ -49,6 +58,7 @@
 #include "fvOptions.H"
 #include "OFstream.H"
 #include "talusFoam.H"
+#include "sharpForcing.H"
 
 using talusFoam::check;
 using talusFoam::giveMesh;
@@ -299,6 +309,21 @@ int main(int argc, char* argv[])
     double g[3];
     check(talus_cfd_gravity(h, g), "talus_cfd_gravity");
     readMirrorPlanes(mesh, pimple.dict(), h, volume);
+    // the forcing: "sharp" (the no-slip condition on the true surface: sharpForcing.H) or
+    // "blend" (lambda-weighted, the bodies inflated by forcingOffset)
+    const word forcing = pimple.dict().lookupOrDefault<word>("forcing", "sharp");
+    const bool sharp = forcing == "sharp";
+    if (!sharp && forcing != "blend")
+    {
+        FatalErrorInFunction << "forcing " << forcing << ": the forcing is blend or sharp"
+            << exit(FatalError);
+    }
+    if (sharp && (pimple.dict().found("forcingOffset") || pimple.dict().found("forcingStrength")))
+    {
+        FatalErrorInFunction << "forcingOffset and forcingStrength belong to the blend forcing;"
+            << " the sharp forcing puts the no-slip condition on the true surface"
+            << exit(FatalError);
+    }
     const scalar alpha = pimple.dict().lookupOrDefault<scalar>("forcingStrength", 1.0);
     const bool ddtCorr = pimple.dict().lookupOrDefault<bool>("ddtCorr", true);
     // the viscous stress's transposed-gradient part, div(nu dev2(grad(U)^T)), explicit as in
@@ -309,13 +334,34 @@ int main(int argc, char* argv[])
     // the blend's no-slip surface lies about 0.2 cells inside the true one
     // (docs/cfd-coupling.md: calibrated on Zick & Homsy's array at 12 and 20 cells per
     // diameter, where it gives K to 0.1 %)
-    const scalar offsetCells = pimple.dict().lookupOrDefault<scalar>("forcingOffset", 0.2);
+    const scalar offsetCells =
+        sharp ? 0 : pimple.dict().lookupOrDefault<scalar>("forcingOffset", 0.2);
     const scalar hMin = Foam::cbrt(gMin(mesh.V().field()));
     check(talus_cfd_set_forcing_offset(h, offsetCells*hMin), "talus_cfd_set_forcing_offset");
     Info<< "pimpleTalusFoam: " << nBodies << " bodies from " << scene
         << ", rho = " << rhoF.value() << ", nu = " << nu.value()
-        << ", forcing strength " << alpha << ", offset " << offsetCells << " cells ("
-        << offsetCells*hMin << " m)" << endl;
+        << ", forcing " << forcing;
+    if (!sharp)
+    {
+        Info<< ", strength " << alpha << ", offset " << offsetCells << " cells ("
+            << offsetCells*hMin << " m)";
+    }
+    Info<< endl;
+    talusFoam::SharpForcing sharpForcing(mesh);
+    std::vector<int64_t> stepIds(nBodies);
+    std::vector<double> stepX(3*nBodies), stepV(3*nBodies), stepW(3*nBodies);
+    // Per body, the sum of q V over the sharp forcing's replaced cells and its moment, over all
+    // processors (and the mirror images)
+    auto sharpRowSums = [&](const volVectorField& q)
+    {
+        std::vector<double> out = sharpForcing.partialSums(q, stepX, nBodies);
+        sumOverProcessors(out);
+        for (label b = 0; b < nBodies; ++b)
+        {
+            addMirrorImages(&out[6*b]);
+        }
+        return out;
+    };
 
     autoPtr<OFstream> bodiesOut;
     if (Pstream::master())
@@ -360,6 +406,18 @@ int main(int argc, char* argv[])
             "talus_cfd_fill_lambda"
         );
         lambda.correctBoundaryConditions();
+        if (sharp)
+        {
+            check
+            (
+                talus_cfd_body_states
+                (
+                    h, nBodies, stepIds.data(), stepX.data(), stepV.data(), stepW.data()
+                ),
+                "talus_cfd_body_states"
+            );
+            sharpForcing.update(h, lambda);
+        }
         const std::vector<double> m0 = bodyIntegrals(h, U, nBodies);
         times.lambda += since(t0);
 
@@ -379,50 +437,74 @@ int main(int argc, char* argv[])
             // equation's less its time derivative's, so that the blend does not depend on dt
             const scalarField aSpatial
             (
-                UEqn.A()().primitiveField() - fvm::ddt(U)().A()().primitiveField()
+                sharp
+              ? scalarField()
+              : scalarField(UEqn.A()().primitiveField() - fvm::ddt(U)().A()().primitiveField())
             );
             UEqn.relax();
 
-            // 2. the forcing, implicit: chi (u_b - U) with chi = A_s lambda/(1 - lambda), A_s
-            // the diagonal of the spatial operator, so that at steady state a covered cell's
-            // velocity is the lambda-weighted blend lambda u_b + (1 - lambda) U~ of the bodies'
-            // motion and of what its neighbours give it; a cell inside a body (lambda 1) moves
-            // with it to 1e-6
+            // 2. the forcing, implicit in the predictor
             t0 = std::chrono::steady_clock::now();
-            check
-            (
-                talus_cfd_body_velocity
+            if (sharp)
+            {
+                // the rows of the solid and interface cells replaced, with the bodies'
+                // target velocities; the force density they took is their own equation's
+                // residual
+                check
                 (
-                    h, mesh.nCells(),
-                    reinterpret_cast<double*>(uBody.primitiveFieldRef().data())
-                ),
-                "talus_cfd_body_velocity"
-            );
-            {
-                const scalarField& a = aSpatial;
-                scalarField& c = chi.primitiveFieldRef();
-                vectorField& ub = uTarget.primitiveFieldRef();
-                forAll(c, i)
-                {
-                    const scalar l = lambda[i];
-                    c[i] = l > 0 ? alpha*a[i]*l/(1 - min(l, lambdaMax)) : 0;
-                    ub[i] = l > 0 ? uBody[i]/l : vector::zero;
-                }
-                chi.correctBoundaryConditions();
-                uTarget.correctBoundaryConditions();
-            }
-            fvOptions.constrain(UEqn);
-            {
-                // the predictor with the forcing implicit, which gives each covered cell the
-                // blend however its neighbours are forced too; then the forcing it took,
-                // f = chi (u_b - U), explicit in the pressure correction (which keeps the
-                // fluid's own diagonal: no contrast across the bodies' surfaces)
-                fvVectorMatrix forced(UEqn + fvm::Sp(chi, U) - chi*uTarget);
+                    talus_cfd_trial_states(h, nBodies, stepV.data(), stepW.data()),
+                    "talus_cfd_trial_states"
+                );
+                fvOptions.constrain(UEqn);
+                fvVectorMatrix forced(UEqn == -fvc::grad(p));
+                sharpForcing.apply(forced, U, stepX, stepV, stepW);
                 times.forcing += since(t0);
-                solve(forced == -fvc::grad(p));
+                forced.solve();
                 fvOptions.correct(U);
-                f = chi*(uTarget - U);
-                f.correctBoundaryConditions();
+                sharpForcing.forceDensity(UEqn, U, p, f);
+            }
+            else
+            {
+                // the blend: chi (u_b - U) with chi = A_s lambda/(1 - lambda), A_s the diagonal
+                // of the spatial operator, so that at steady state a covered cell's velocity is
+                // the lambda-weighted blend lambda u_b + (1 - lambda) U~ of the bodies' motion
+                // and of what its neighbours give it; a cell inside a body (lambda 1) moves with
+                // it to 1e-6
+                check
+                (
+                    talus_cfd_body_velocity
+                    (
+                        h, mesh.nCells(),
+                        reinterpret_cast<double*>(uBody.primitiveFieldRef().data())
+                    ),
+                    "talus_cfd_body_velocity"
+                );
+                {
+                    const scalarField& a = aSpatial;
+                    scalarField& c = chi.primitiveFieldRef();
+                    vectorField& ub = uTarget.primitiveFieldRef();
+                    forAll(c, i)
+                    {
+                        const scalar l = lambda[i];
+                        c[i] = l > 0 ? alpha*a[i]*l/(1 - min(l, lambdaMax)) : 0;
+                        ub[i] = l > 0 ? uBody[i]/l : vector::zero;
+                    }
+                    chi.correctBoundaryConditions();
+                    uTarget.correctBoundaryConditions();
+                }
+                fvOptions.constrain(UEqn);
+                {
+                    // the predictor with the forcing implicit, which gives each covered cell the
+                    // blend however its neighbours are forced too; then the forcing it took,
+                    // f = chi (u_b - U), explicit in the pressure correction (which keeps the
+                    // fluid's own diagonal: no contrast across the bodies' surfaces)
+                    fvVectorMatrix forced(UEqn + fvm::Sp(chi, U) - chi*uTarget);
+                    times.forcing += since(t0);
+                    solve(forced == -fvc::grad(p));
+                    fvOptions.correct(U);
+                    f = chi*(uTarget - U);
+                    f.correctBoundaryConditions();
+                }
             }
 
             while (pimple.correct())
@@ -457,28 +539,54 @@ int main(int argc, char* argv[])
             }
             t0 = std::chrono::steady_clock::now();
 
-            // 3. the loads (the forcing per unit solid volume is f / lambda) and the trial
-            // velocity of the body equation
-            volVectorField fPerSolid
-            (
-                IOobject("fPerSolid", mesh), f/max(lambda, dimensionedScalar("small", dimless, SMALL))
-            );
-            const std::vector<double> pf = bodyIntegrals(h, fPerSolid, nBodies);
+            // 3. the loads (for the blend the forcing per unit solid volume is f / lambda)
+            // and the trial velocity of the body equation
+            std::vector<double> pf;
+            if (sharp)
+            {
+                // the force density acts in the replaced cells, at their centres
+                pf = sharpRowSums(f);
+            }
+            else
+            {
+                volVectorField fPerSolid
+                (
+                    IOobject("fPerSolid", mesh),
+                    f/max(lambda, dimensionedScalar("small", dimless, SMALL))
+                );
+                pf = bodyIntegrals(h, fPerSolid, nBodies);
+            }
             const std::vector<double> m = bodyIntegrals(h, U, nBodies);
+            for (label i = 0; i < 6*nBodies; ++i)
+            {
+                loads[i] = rhoF.value()*(-pf[i] + (m[i] - m0[i])/dt);
+            }
             for (label b = 0; b < nBodies; ++b)
             {
-                for (int k = 0; k < 6; ++k)
-                {
-                    const label i = 6*b + k;
-                    loads[i] = rhoF.value()*(-pf[i] + (m[i] - m0[i])/dt);
-                }
                 for (int k = 0; k < 3; ++k)
                 {
                     loads[6*b + k] -= rhoF.value()*volume[b]*g[k];
                 }
             }
             double change = 0;
-            check(talus_cfd_set_trial(h, nBodies, loads.data(), dt, &change), "talus_cfd_set_trial");
+            if (sharp)
+            {
+                // the sharp forcing's loads respond to the target strongly on coarse grids:
+                // the iteration under-relaxed (Aitken's factor after the first corrector)
+                check
+                (
+                    talus_cfd_set_trial_relaxed(h, nBodies, loads.data(), dt, 0.5, &change),
+                    "talus_cfd_set_trial_relaxed"
+                );
+            }
+            else
+            {
+                check
+                (
+                    talus_cfd_set_trial(h, nBodies, loads.data(), dt, &change),
+                    "talus_cfd_set_trial"
+                );
+            }
             times.loads += since(t0);
             Info<< "pimpleTalusFoam: trial velocity change " << change << endl;
         }

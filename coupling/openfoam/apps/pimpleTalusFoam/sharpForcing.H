@@ -209,6 +209,7 @@ public:
             label face;
             label patch;
             label patchFace;
+            label cell; // across an internal face; -1 across a coupled one
         };
         auto neighbours = [&](label i)
         {
@@ -218,7 +219,7 @@ public:
                 if (f < nInternal)
                 {
                     const label j = own[f] == i ? nei[f] : own[f];
-                    out.push_back({C[j], solid[j], f, -1, -1});
+                    out.push_back({C[j], solid[j], f, -1, -1, j});
                 }
                 else
                 {
@@ -228,12 +229,30 @@ public:
                         const label k = f - pbm[p].start();
                         out.push_back
                         (
-                            {C[i] + nbrDelta[p][k], label(nbrSolid[p][k]), -1, p, k}
+                            {C[i] + nbrDelta[p][k], label(nbrSolid[p][k]), -1, p, k, -1}
                         );
                     }
                 }
             }
             return out;
+        };
+        // the fluid neighbour in nb (of the cell centred at x0) best aligned with e, within
+        // 0.9 of it (internal faces only when asked), or null
+        auto aligned = [](const std::vector<Nbr>& nb, const point& x0, const vector& e, bool internal)
+        {
+            const Nbr* best = nullptr;
+            scalar align = 0.9;
+            for (const Nbr& m : nb)
+            {
+                const vector d = m.x - x0;
+                const scalar a = (d & e)/mag(d);
+                if (m.solid < 0 && (!internal || m.face >= 0) && a > align)
+                {
+                    align = a;
+                    best = &m;
+                }
+            }
+            return best;
         };
 
         // the cells beyond the coupled patches' face cells, for lines from the other side
@@ -252,17 +271,11 @@ public:
                     continue;
                 }
                 const vector e = -nbrDelta[p][k]/mag(nbrDelta[p][k]);
-                scalar align = 0.9;
-                for (const Nbr& m : neighbours(j))
+                const std::vector<Nbr> nb = neighbours(j);
+                if (const Nbr* m = aligned(nb, C[j], e, true))
                 {
-                    const vector d = m.x - C[j];
-                    const scalar a = (d & e)/mag(d);
-                    if (m.face >= 0 && m.solid < 0 && a > align)
-                    {
-                        align = a;
-                        beyondCell_[p][k] = own[m.face] == j ? nei[m.face] : own[m.face];
-                        beyondH_[p][k] = d & e;
-                    }
+                    beyondCell_[p][k] = m->cell;
+                    beyondH_[p][k] = (m->x - C[j]) & e;
                 }
             }
         }
@@ -369,23 +382,12 @@ public:
                 term.wall = C[i] - tc*e;
                 term.body = body;
                 // the partner: the fluid neighbour best aligned with e
-                scalar align = 0.9;
-                for (const Nbr& m : ifNbrs[c])
+                if (const Nbr* m = aligned(ifNbrs[c], C[i], e, false))
                 {
-                    if (m.solid >= 0)
-                    {
-                        continue;
-                    }
-                    const vector d = m.x - C[i];
-                    const scalar a = (d & e)/mag(d);
-                    if (a > align)
-                    {
-                        align = a;
-                        term.face = m.face;
-                        term.patch = m.patch;
-                        term.patchFace = m.patchFace;
-                        term.coeff = d & e;
-                    }
+                    term.face = m->face;
+                    term.patch = m->patch;
+                    term.patchFace = m->patchFace;
+                    term.coeff = (m->x - C[i]) & e;
                 }
                 const scalar wk = 1/sqr(max(tc, 1e-3*l));
                 // beyond a local partner, the next fluid cell along the line
@@ -393,31 +395,13 @@ public:
                 if (term.face >= 0)
                 {
                     const label j = own[term.face] == i ? nei[term.face] : own[term.face];
-                    scalar align2 = 0.9;
-                    for (const Nbr& m : neighbours(j))
+                    const std::vector<Nbr> nb = neighbours(j);
+                    if (const Nbr* m = aligned(nb, C[j], e, false))
                     {
-                        if (m.solid >= 0)
-                        {
-                            continue;
-                        }
-                        const vector d = m.x - C[j];
-                        const scalar a = (d & e)/mag(d);
-                        if (a > align2)
-                        {
-                            align2 = a;
-                            h2 = d & e;
-                            if (m.face >= 0)
-                            {
-                                term.cell2 = own[m.face] == j ? nei[m.face] : own[m.face];
-                                term.patch2 = -1;
-                            }
-                            else
-                            {
-                                term.cell2 = -1;
-                                term.patch2 = m.patch;
-                                term.patchFace2 = m.patchFace;
-                            }
-                        }
+                        h2 = (m->x - C[j]) & e;
+                        term.cell2 = m->cell;
+                        term.patch2 = m->patch;
+                        term.patchFace2 = m->patchFace;
                     }
                 }
                 if (term.patch >= 0 && otherH[term.patch][term.patchFace] > 0)

@@ -71,36 +71,24 @@ PY
 . "$here/../../env.sh"
 bad="$work/refused"
 rm -rf "$bad" && cp -r "$work/quarter" "$bad" && rm -rf "$bad"/processor* "$bad"/0.* "$bad"/postProcessing
+# the case in $bad must stop, saying REASON (a grep pattern) in its log
+refused() { # WHAT REASON
+  if (cd "$bad" && pimpleTalusFoam > log.refused 2>&1); then
+    echo "coupledCheck: FAILED ($1 was accepted)"; exit 1
+  fi
+  grep -q "$2" "$bad/log.refused" \
+    || { echo "coupledCheck: FAILED (no reason given for $1)"; tail -20 "$bad/log.refused"; exit 1; }
+}
 sed -i 's/^1,0.05,/1,0.0501,/' "$bad/constant/ball.csv"
-if (cd "$bad" && pimpleTalusFoam > log.refused 2>&1); then
-  echo "coupledCheck: FAILED (a body off a mirror plane was accepted)"; exit 1
-fi
-grep -q "is not on the plane of patch mirrorX" "$bad/log.refused" \
-  || { echo "coupledCheck: FAILED (no reason given for a body off a mirror plane)"; tail -20 "$bad/log.refused"; exit 1; }
+refused "a body off a mirror plane" "is not on the plane of patch mirrorX"
 sed -i 's/^1,0.0501,/1,0.05,/' "$bad/constant/ball.csv"
 sed -i 's/symmetryPatches (mirrorX mirrorZ)/symmetryPatches (mirrorX mirrorY)/' "$bad/system/fvSolution"
-if (cd "$bad" && pimpleTalusFoam > log.refused 2>&1); then
-  echo "coupledCheck: FAILED (a missing mirror patch was accepted)"; exit 1
-fi
-grep -q "symmetryPatches: no patch mirrorY" "$bad/log.refused" \
-  || { echo "coupledCheck: FAILED (no reason given for a missing mirror patch)"; tail -20 "$bad/log.refused"; exit 1; }
+refused "a missing mirror patch" "symmetryPatches: no patch mirrorY"
 sed -i 's/symmetryPatches (mirrorX mirrorY)/symmetryPatches (mirrorX walls)/' "$bad/system/fvSolution"
-if (cd "$bad" && pimpleTalusFoam > log.refused 2>&1); then
-  echo "coupledCheck: FAILED (a wall named as a mirror patch was accepted)"; exit 1
-fi
-grep -q "symmetryPatches: patch walls is of type wall" "$bad/log.refused" \
-  || { echo "coupledCheck: FAILED (no reason given for a wall named as a mirror patch)"; tail -20 "$bad/log.refused"; exit 1; }
+refused "a wall named as a mirror patch" "symmetryPatches: patch walls is of type wall"
 sed -i 's/symmetryPatches (mirrorX walls)/symmetryPatches (mirrorX mirrorZ)/' "$bad/system/fvSolution"
 sed -i 's/forcing sharp;/forcing sharpish;/' "$bad/system/fvSolution"
-if (cd "$bad" && pimpleTalusFoam > log.refused 2>&1); then
-  echo "coupledCheck: FAILED (an unknown forcing was accepted)"; exit 1
-fi
-grep -q "forcing sharpish: the forcing is blend or sharp" "$bad/log.refused" \
-  || { echo "coupledCheck: FAILED (no reason given for an unknown forcing)"; tail -20 "$bad/log.refused"; exit 1; }
+refused "an unknown forcing" "forcing sharpish: the forcing is blend or sharp"
 sed -i 's/forcing sharpish;/forcing sharp; forcingOffset 0.2;/' "$bad/system/fvSolution"
-if (cd "$bad" && pimpleTalusFoam > log.refused 2>&1); then
-  echo "coupledCheck: FAILED (a forcing offset with the sharp forcing was accepted)"; exit 1
-fi
-grep -q "forcingOffset and forcingStrength belong to the blend forcing" "$bad/log.refused" \
-  || { echo "coupledCheck: FAILED (no reason given for an offset with the sharp forcing)"; tail -20 "$bad/log.refused"; exit 1; }
+refused "a forcing offset with the sharp forcing" "forcingOffset and forcingStrength belong to the blend forcing"
 echo "coupledCheck: refusals ok"

@@ -49,6 +49,19 @@ material = "solid"
     path
 }
 
+/// The cube scene's material with one sphere of 5 mm radius at (0.0203, 0.0191, 0.0207) in place
+/// of the cube.
+fn sphere_scene(dir: &Path) -> PathBuf {
+    let text = std::fs::read_to_string(scene(dir, "")).unwrap().replace(
+        "[shapes.cube]\nkind = \"mesh\"\nfile = \"cube.stl\"",
+        "[shapes.cube]\nkind = \"sphere\"\ndiameter = 0.01",
+    );
+    std::fs::write(dir.join("body.csv"), "id,x,y,z\n3,0.0203,0.0191,0.0207\n").unwrap();
+    let path = dir.join("sphere.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("talus-cfd-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
@@ -439,14 +452,7 @@ fn a_c_program_drives_the_interface_through_the_header_and_the_shared_library() 
 #[test]
 fn a_sphere_is_projected_through_its_volume_matched_polytope() {
     let d = tmp("sphere");
-    // the cube scene's material, with one sphere of 5 mm radius in place of the cube
-    let text = std::fs::read_to_string(scene(&d, "")).unwrap().replace(
-        "[shapes.cube]\nkind = \"mesh\"\nfile = \"cube.stl\"",
-        "[shapes.cube]\nkind = \"sphere\"\ndiameter = 0.01",
-    );
-    std::fs::write(d.join("body.csv"), "id,x,y,z\n3,0.0203,0.0191,0.0207\n").unwrap();
-    std::fs::write(d.join("sphere.toml"), text).unwrap();
-    let h = create(&d.join("sphere.toml"));
+    let h = create(&sphere_scene(&d));
     assert!(!h.is_null(), "{}", last_error());
     let m = hex(32); // h = 1.25 mm: 8 cells per diameter
     assert_eq!(set_mesh(h, &m), TALUS_CFD_OK, "{}", last_error());
@@ -902,13 +908,7 @@ fn the_true_surfaces_for_the_sharp_forcing() {
     unsafe { talus_cfd_destroy(h) };
 
     // a sphere of radius 5 mm: the entry distance in closed form
-    let text = std::fs::read_to_string(d.join("scene.toml")).unwrap().replace(
-        "[shapes.cube]\nkind = \"mesh\"\nfile = \"cube.stl\"",
-        "[shapes.cube]\nkind = \"sphere\"\ndiameter = 0.01",
-    );
-    std::fs::write(d.join("body.csv"), "id,x,y,z\n3,0.0203,0.0191,0.0207\n").unwrap();
-    std::fs::write(d.join("sphere.toml"), text).unwrap();
-    let h = create(&d.join("sphere.toml"));
+    let h = create(&sphere_scene(&d));
     assert!(!h.is_null(), "{}", last_error());
     let o = [0.0203 - 0.02, 0.0191 + 0.003, 0.0207];
     let (mut t, mut b) = (0.0, 7);

@@ -27,8 +27,9 @@ dt=$(awk '/deltaT/ {for (i = 1; i <= NF; i++) if ($i == "deltaT") {gsub(";", "",
 end=$(python3 -c "print($start + $steps * $dt)")
 for s in coupled stock; do
   mkdir -p "$work/$s"
-  cp -r "$run/constant" "$run/system" "$work/$s/"
-  rm -rf "$work/$s/constant/polyMesh" && cp -r "$run/constant/polyMesh" "$work/$s/constant/"
+  # copies, links followed (a linked constant/ must not lose its mesh to the rm below)
+  cp -rL "$run/constant" "$run/system" "$work/$s/"
+  rm -rf "$work/$s/constant/polyMesh" && cp -rL "$run/constant/polyMesh" "$work/$s/constant/"
   mkdir -p "$work/$s/$start" && cp "$run/$start/U" "$run/$start/p" "$work/$s/$start/"
   sed -i "s/startTime 0;/startTime $start;/; s/endTime [0-9.e-]*;/endTime $end;/; s/writeInterval [0-9.e-]*;/writeInterval 100;/" \
     "$work/$s/system/controlDict"
@@ -62,6 +63,17 @@ for k in $(seq "$repeat"); do
 done
 c=$(printf '%s\n' "${coupled[@]}" | best)
 s=$(printf '%s\n' "${stock[@]}" | best)
+median() { sort -g | awk '{a[NR] = $1} END {print (NR % 2 ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2)}'; }
+cm=$(printf '%s\n' "${coupled[@]}" | median)
+sm=$(printf '%s\n' "${stock[@]}" | median)
 echo "$(grep -ao 'nCells:[0-9]*' "$work/coupled/constant/polyMesh/owner" | head -1)"
 echo "pimpleTalusFoam ${c} s/step, pimpleFoam ${s} s/step (fastest of $repeat, steps 2-$steps), ratio $(python3 -c "print(f'{$c / $s:.3f}')")"
+echo "medians: pimpleTalusFoam ${cm} s/step, pimpleFoam ${sm} s/step, ratio $(python3 -c "print(f'{$cm / $sm:.3f}')")"
+# the linear solvers' work, which the machine's load does not change: sweeps per velocity
+# component solve and multigrid cycles per pressure solve
+for s in coupled stock; do
+  u=$(grep "Solving for U" "$work/$s/log.$repeat" | awk '{n += $NF; k++} END {printf "%.2f", n / k}')
+  p=$(grep "Solving for p" "$work/$s/log.$repeat" | awk '{n += $NF; k++} END {printf "%.2f", n / k}')
+  echo "$s: U $u sweeps per solve, p $p cycles per solve"
+done
 grep "of which the coupling" "$work/coupled/log.$repeat" | sed 's/^/coupled summary: /'

@@ -456,12 +456,16 @@ int main(int argc, char* argv[])
                     "talus_cfd_trial_states"
                 );
                 fvOptions.constrain(UEqn);
-                fvVectorMatrix forced(UEqn == -fvc::grad(p));
+                // grad p once, for the predictor and for the force density
+                const volVectorField gradP(fvc::grad(p));
+                fvVectorMatrix forced(UEqn == -gradP);
                 sharpForcing.apply(forced, U, stepX, stepV, stepW);
+                // the residual near the bodies smoothed locally before the solver's sweeps
+                sharpForcing.smoothNear(forced, U);
                 times.forcing += since(t0);
                 forced.solve();
                 fvOptions.correct(U);
-                sharpForcing.forceDensity(UEqn, U, p, f);
+                sharpForcing.forceDensity(UEqn, U, gradP, f);
             }
             else
             {
@@ -507,11 +511,15 @@ int main(int argc, char* argv[])
                 }
             }
 
+            // 1/A and the forcing's velocity rAU f and flux stay the same over the pressure
+            // correctors (UEqn and f change only in the predictor): computed once
+            const volScalarField rAU(1.0/UEqn.A());
+            const volVectorField rAUf(rAU*f);
+            const surfaceScalarField phiF(fvc::flux(rAUf));
             while (pimple.correct())
             {
-                const volScalarField rAU(1.0/UEqn.A());
                 volVectorField HbyA(constrainHbyA(rAU*UEqn.H(), U, p));
-                surfaceScalarField phiHbyA("phiHbyA", fvc::flux(HbyA) + fvc::flux(rAU*f));
+                surfaceScalarField phiHbyA("phiHbyA", fvc::flux(HbyA) + phiF);
                 if (ddtCorr)
                 {
                     phiHbyA += fvc::interpolate(rAU)*fvc::ddtCorr(U, phi);
@@ -533,7 +541,7 @@ int main(int argc, char* argv[])
                 }
                 #include "continuityErrs.H"
                 p.relax();
-                U = HbyA - rAU*fvc::grad(p) + rAU*f;
+                U = HbyA - rAU*fvc::grad(p) + rAUf;
                 U.correctBoundaryConditions();
                 fvOptions.correct(U);
             }

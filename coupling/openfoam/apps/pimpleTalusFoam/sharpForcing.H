@@ -79,6 +79,10 @@ class SharpForcing
 
     const fvMesh& mesh_;
     std::vector<Row> rows_;
+    // the replaced rows' cells and the fluid cells within bandRings_ of them (smoothNear)
+    std::vector<label> near_;
+    static constexpr int bandRings_ = 4;
+    static constexpr int bandPasses_ = 4;
     // per coupled patch face: the fluid cell beyond its face cell along a line that comes in
     // through the face (-1: none), and that cell's distance along the line
     List<labelList> beyondCell_;
@@ -131,6 +135,21 @@ class SharpForcing
             }
         }
         return theirs;
+    }
+
+    // Per coupled patch, U in the cells across its faces (a cyclic's patch values are face
+    // values, not these)
+    List<vectorField> neighbourValues(const volVectorField& U) const
+    {
+        List<vectorField> nbrU(U.boundaryField().size());
+        forAll(nbrU, p)
+        {
+            if (U.boundaryField()[p].coupled())
+            {
+                nbrU[p] = U.boundaryField()[p].patchNeighbourField();
+            }
+        }
+        return nbrU;
     }
 
 public:
@@ -453,6 +472,35 @@ public:
             rows_.push_back(row);
             ++nInterface_;
         }
+
+        // the cells smoothNear works on: the replaced rows', then rings of fluid cells around
+        // them across internal faces, outwards
+        near_.clear();
+        labelList seen(nCells, 0);
+        for (const Row& row : rows_)
+        {
+            seen[row.cell] = 1;
+            near_.push_back(row.cell);
+        }
+        size_t ringStart = 0;
+        for (int r = 0; r < bandRings_; ++r)
+        {
+            const size_t ringEnd = near_.size();
+            for (size_t c = ringStart; c < ringEnd; ++c)
+            {
+                const label i = near_[c];
+                for (const label fc : mesh_.cells()[i])
+                {
+                    const label j = fc < nInternal ? (own[fc] == i ? nei[fc] : own[fc]) : -1;
+                    if (j >= 0 && !seen[j])
+                    {
+                        seen[j] = 1;
+                        near_.push_back(j);
+                    }
+                }
+            }
+            ringStart = ringEnd;
+        }
     }
 
     // Replaces the rows of the solid and interface cells in M (the momentum equation with
@@ -481,15 +529,7 @@ public:
             }
         }
         const List<vectorField> acrossU = fromOtherSide(beyondU);
-        // the cells' across coupled faces (a cyclic's patch values are face values)
-        List<vectorField> nbrU(beyondCell_.size());
-        forAll(nbrU, p)
-        {
-            if (U.boundaryField()[p].coupled())
-            {
-                nbrU[p] = U.boundaryField()[p].patchNeighbourField();
-            }
-        }
+        const List<vectorField> nbrU = neighbourValues(U);
         scalarField& lower = M.lower();
         scalarField& upper = M.upper();
         scalarField& diag = M.diag();
@@ -551,12 +591,64 @@ public:
         }
     }
 
+    // Gauss-Seidel passes of M over the replaced rows' cells and the fluid cells within
+    // bandRings_ cells of them, outwards and inwards in turn (bandPasses_ of them, an even
+    // number, so that the last ends on the rows), before the solver starts from U. The rows'
+    // targets change every step (the bodies move) and every corrector (the body iteration),
+    // so the predictor's residual gathers there; these passes take it out over a few
+    // thousand cells instead of the solver's sweeps over the whole mesh (docs/cfd-coupling.md,
+    // "The sharp forcing"). The solution of M U = b is unchanged. Values across processor and
+    // cyclic faces are held at their start.
+    void smoothNear(const fvVectorMatrix& M, volVectorField& U) const
+    {
+        const labelUList& own = mesh_.owner();
+        const labelUList& nei = mesh_.neighbour();
+        const label nInternal = mesh_.nInternalFaces();
+        const polyBoundaryMesh& pbm = mesh_.boundaryMesh();
+        const scalarField& lower = M.lower();
+        const scalarField& upper = M.upper();
+        const scalarField& diag = M.diag();
+        const vectorField& source = M.source();
+        const List<vectorField> nbrU = neighbourValues(U);
+        vectorField& u = U.primitiveFieldRef();
+        const label n = label(near_.size());
+        for (int pass = 0; pass < bandPasses_; ++pass)
+        {
+            for (label c = 0; c < n; ++c)
+            {
+                const label i = near_[pass % 2 == 0 ? c : n - 1 - c];
+                vector s = source[i];
+                vector d = diag[i]*vector::one;
+                for (const label fc : mesh_.cells()[i])
+                {
+                    if (fc < nInternal)
+                    {
+                        s -= own[fc] == i ? upper[fc]*u[nei[fc]] : lower[fc]*u[own[fc]];
+                        continue;
+                    }
+                    const label q = pbm.whichPatch(fc);
+                    const label k = fc - pbm[q].start();
+                    if (k >= M.internalCoeffs()[q].size())
+                    {
+                        continue;
+                    }
+                    d += M.internalCoeffs()[q][k];
+                    s += U.boundaryField()[q].coupled()
+                      ? vector(cmptMultiply(M.boundaryCoeffs()[q][k], nbrU[q][k]))
+                      : M.boundaryCoeffs()[q][k];
+                }
+                u[i] = cmptDivide(s, d);
+            }
+        }
+        U.correctBoundaryConditions();
+    }
+
     // The force density the replaced cells took: the residual of their own momentum
     // equation UEqn (without the pressure gradient) at U, (M U - b)/V + grad p, evaluated on
     // those cells alone; zero elsewhere
     void forceDensity
     (
-        const fvVectorMatrix& UEqn, const volVectorField& U, const volScalarField& p,
+        const fvVectorMatrix& UEqn, const volVectorField& U, const volVectorField& gradP,
         volVectorField& f
     ) const
     {
@@ -568,15 +660,7 @@ public:
         const scalarField& upper = UEqn.upper();
         const scalarField& diag = UEqn.diag();
         const vectorField& source = UEqn.source();
-        List<vectorField> nbrU(pbm.size());
-        forAll(nbrU, q)
-        {
-            if (U.boundaryField()[q].coupled())
-            {
-                nbrU[q] = U.boundaryField()[q].patchNeighbourField();
-            }
-        }
-        const volVectorField gradP(fvc::grad(p));
+        const List<vectorField> nbrU = neighbourValues(U);
         f.primitiveFieldRef() = Zero;
         for (const Row& row : rows_)
         {

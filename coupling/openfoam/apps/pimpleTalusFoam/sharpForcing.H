@@ -25,9 +25,11 @@
         1 % with the quadratic.)
 
     These rows replace the cells' momentum equations in the predictor, solved
-    implicitly with the rest; the force density the cells took is the residual
-    of their own (unforced) momentum equation at the result, f = A U - H + grad p,
-    which the pressure correction then sees explicitly, as for the blend.
+    implicitly with the rest (after a few local Gauss-Seidel passes near the
+    bodies, where the changed rows put the initial residual); the force density
+    the cells took is the residual of their own (unforced) momentum equation at
+    the result, f = A U - H + grad p, which the pressure correction then sees
+    explicitly, as for the blend.
 \*---------------------------------------------------------------------------*/
 
 #ifndef sharpForcing_H

@@ -459,9 +459,8 @@ int main(int argc, char* argv[])
                 // grad p once, for the predictor and for the force density
                 const volVectorField gradP(fvc::grad(p));
                 fvVectorMatrix forced(UEqn == -gradP);
+                // (and U near the bodies smoothed locally before the solver's sweeps)
                 sharpForcing.apply(forced, U, stepX, stepV, stepW);
-                // the residual near the bodies smoothed locally before the solver's sweeps
-                sharpForcing.smoothNear(forced, U);
                 times.forcing += since(t0);
                 forced.solve();
                 fvOptions.correct(U);

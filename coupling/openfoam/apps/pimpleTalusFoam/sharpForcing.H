@@ -154,6 +154,82 @@ class SharpForcing
         return nbrU;
     }
 
+    // Walks the faces of cell i in M's row i, in the cell's face order: internal(a, j) for an
+    // internal face, a its coefficient in the row (upper where i owns the face, else lower) and
+    // j the cell across it; onPatch(q, k) for face k of a patch q that carries coefficients (an
+    // empty patch carries none)
+    template<class Matrix, class Internal, class OnPatch>
+    void forEachFace(Matrix& M, label i, Internal internal, OnPatch onPatch) const
+    {
+        const labelUList& own = mesh_.owner();
+        const labelUList& nei = mesh_.neighbour();
+        const label nInternal = mesh_.nInternalFaces();
+        const polyBoundaryMesh& pbm = mesh_.boundaryMesh();
+        for (const label f : mesh_.cells()[i])
+        {
+            if (f < nInternal)
+            {
+                if (own[f] == i)
+                {
+                    internal(M.upper()[f], nei[f]);
+                }
+                else
+                {
+                    internal(M.lower()[f], own[f]);
+                }
+                continue;
+            }
+            const label q = pbm.whichPatch(f);
+            const label k = f - pbm[q].start();
+            if (k < M.internalCoeffs()[q].size())
+            {
+                onPatch(q, k);
+            }
+        }
+    }
+
+    // Gauss-Seidel passes of M over the replaced rows' cells and the fluid cells within
+    // bandRings_ cells of them, outwards and inwards in turn (bandPasses_ of them, an even
+    // number, so that the last ends on the rows), before the solver starts from U. The rows'
+    // targets change every step (the bodies move) and every corrector (the body iteration),
+    // so the predictor's residual gathers there; these passes take it out over a few
+    // thousand cells instead of the solver's sweeps over the whole mesh (docs/cfd-coupling.md,
+    // "The sharp forcing"). The solution of M U = b is unchanged. Values across processor and
+    // cyclic faces (nbrU) are held at their start.
+    void smoothNear
+    (
+        const fvVectorMatrix& M, volVectorField& U, const List<vectorField>& nbrU
+    ) const
+    {
+        const scalarField& diag = M.diag();
+        const vectorField& source = M.source();
+        vectorField& u = U.primitiveFieldRef();
+        const label n = label(near_.size());
+        for (int pass = 0; pass < bandPasses_; ++pass)
+        {
+            for (label c = 0; c < n; ++c)
+            {
+                const label i = near_[pass % 2 == 0 ? c : n - 1 - c];
+                vector s = source[i];
+                vector d = diag[i]*vector::one;
+                forEachFace
+                (
+                    M, i,
+                    [&](const scalar a, const label j) { s -= a*u[j]; },
+                    [&](const label q, const label k)
+                    {
+                        d += M.internalCoeffs()[q][k];
+                        s += U.boundaryField()[q].coupled()
+                          ? vector(cmptMultiply(M.boundaryCoeffs()[q][k], nbrU[q][k]))
+                          : M.boundaryCoeffs()[q][k];
+                    }
+                );
+                u[i] = cmptDivide(s, d);
+            }
+        }
+        U.correctBoundaryConditions();
+    }
+
 public:
     explicit SharpForcing(const fvMesh& mesh)
     :
@@ -506,17 +582,16 @@ public:
     }
 
     // Replaces the rows of the solid and interface cells in M (the momentum equation with
-    // its pressure gradient): x the bodies' centres, v and w their target velocity and spin
+    // its pressure gradient): x the bodies' centres, v and w their target velocity and spin;
+    // then starts U near the bodies from local passes of the result (smoothNear)
     void apply
     (
-        fvVectorMatrix& M, const volVectorField& U, const std::vector<double>& x,
+        fvVectorMatrix& M, volVectorField& U, const std::vector<double>& x,
         const std::vector<double>& v, const std::vector<double>& w
     ) const
     {
         const volVectorField& C = mesh_.C();
         const labelUList& own = mesh_.owner();
-        const label nInternal = mesh_.nInternalFaces();
-        const polyBoundaryMesh& pbm = mesh_.boundaryMesh();
         // the velocities beyond the other sides' partners, explicit
         List<vectorField> beyondU(beyondCell_.size());
         forAll(beyondCell_, p)
@@ -541,23 +616,16 @@ public:
             const label i = row.cell;
             const scalar D = diag[i] > 0 ? diag[i] : mesh_.V()[i]/mesh_.time().deltaTValue();
             diag[i] = D;
-            for (const label f : mesh_.cells()[i])
-            {
-                if (f < nInternal)
+            forEachFace
+            (
+                M, i,
+                [](scalar& a, label) { a = 0; },
+                [&](const label q, const label k)
                 {
-                    (own[f] == i ? upper : lower)[f] = 0;
+                    M.internalCoeffs()[q][k] = Zero;
+                    M.boundaryCoeffs()[q][k] = Zero;
                 }
-                else
-                {
-                    const label p = pbm.whichPatch(f);
-                    const label k = f - pbm[p].start();
-                    if (k < M.internalCoeffs()[p].size())
-                    {
-                        M.internalCoeffs()[p][k] = Zero;
-                        M.boundaryCoeffs()[p][k] = Zero;
-                    }
-                }
-            }
+            );
             vector s = Zero;
             if (row.terms.empty())
             {
@@ -591,58 +659,7 @@ public:
             }
             source[i] = s;
         }
-    }
-
-    // Gauss-Seidel passes of M over the replaced rows' cells and the fluid cells within
-    // bandRings_ cells of them, outwards and inwards in turn (bandPasses_ of them, an even
-    // number, so that the last ends on the rows), before the solver starts from U. The rows'
-    // targets change every step (the bodies move) and every corrector (the body iteration),
-    // so the predictor's residual gathers there; these passes take it out over a few
-    // thousand cells instead of the solver's sweeps over the whole mesh (docs/cfd-coupling.md,
-    // "The sharp forcing"). The solution of M U = b is unchanged. Values across processor and
-    // cyclic faces are held at their start.
-    void smoothNear(const fvVectorMatrix& M, volVectorField& U) const
-    {
-        const labelUList& own = mesh_.owner();
-        const labelUList& nei = mesh_.neighbour();
-        const label nInternal = mesh_.nInternalFaces();
-        const polyBoundaryMesh& pbm = mesh_.boundaryMesh();
-        const scalarField& lower = M.lower();
-        const scalarField& upper = M.upper();
-        const scalarField& diag = M.diag();
-        const vectorField& source = M.source();
-        const List<vectorField> nbrU = neighbourValues(U);
-        vectorField& u = U.primitiveFieldRef();
-        const label n = label(near_.size());
-        for (int pass = 0; pass < bandPasses_; ++pass)
-        {
-            for (label c = 0; c < n; ++c)
-            {
-                const label i = near_[pass % 2 == 0 ? c : n - 1 - c];
-                vector s = source[i];
-                vector d = diag[i]*vector::one;
-                for (const label fc : mesh_.cells()[i])
-                {
-                    if (fc < nInternal)
-                    {
-                        s -= own[fc] == i ? upper[fc]*u[nei[fc]] : lower[fc]*u[own[fc]];
-                        continue;
-                    }
-                    const label q = pbm.whichPatch(fc);
-                    const label k = fc - pbm[q].start();
-                    if (k >= M.internalCoeffs()[q].size())
-                    {
-                        continue;
-                    }
-                    d += M.internalCoeffs()[q][k];
-                    s += U.boundaryField()[q].coupled()
-                      ? vector(cmptMultiply(M.boundaryCoeffs()[q][k], nbrU[q][k]))
-                      : M.boundaryCoeffs()[q][k];
-                }
-                u[i] = cmptDivide(s, d);
-            }
-        }
-        U.correctBoundaryConditions();
+        smoothNear(M, U, nbrU);
     }
 
     // The force density the replaced cells took: the residual of their own momentum
@@ -654,12 +671,6 @@ public:
         volVectorField& f
     ) const
     {
-        const labelUList& own = mesh_.owner();
-        const labelUList& nei = mesh_.neighbour();
-        const label nInternal = mesh_.nInternalFaces();
-        const polyBoundaryMesh& pbm = mesh_.boundaryMesh();
-        const scalarField& lower = UEqn.lower();
-        const scalarField& upper = UEqn.upper();
         const scalarField& diag = UEqn.diag();
         const vectorField& source = UEqn.source();
         const List<vectorField> nbrU = neighbourValues(U);
@@ -668,29 +679,23 @@ public:
         {
             const label i = row.cell;
             vector r = diag[i]*U[i] - source[i];
-            for (const label fc : mesh_.cells()[i])
-            {
-                if (fc < nInternal)
+            forEachFace
+            (
+                UEqn, i,
+                [&](const scalar a, const label j) { r += a*U[j]; },
+                [&](const label q, const label k)
                 {
-                    r += own[fc] == i ? upper[fc]*U[nei[fc]] : lower[fc]*U[own[fc]];
-                    continue;
+                    r += cmptMultiply(UEqn.internalCoeffs()[q][k], U[i]);
+                    if (U.boundaryField()[q].coupled())
+                    {
+                        r -= cmptMultiply(UEqn.boundaryCoeffs()[q][k], nbrU[q][k]);
+                    }
+                    else
+                    {
+                        r -= UEqn.boundaryCoeffs()[q][k];
+                    }
                 }
-                const label q = pbm.whichPatch(fc);
-                const label k = fc - pbm[q].start();
-                if (k >= UEqn.internalCoeffs()[q].size())
-                {
-                    continue;
-                }
-                r += cmptMultiply(UEqn.internalCoeffs()[q][k], U[i]);
-                if (U.boundaryField()[q].coupled())
-                {
-                    r -= cmptMultiply(UEqn.boundaryCoeffs()[q][k], nbrU[q][k]);
-                }
-                else
-                {
-                    r -= UEqn.boundaryCoeffs()[q][k];
-                }
-            }
+            );
             f[i] = r/mesh_.V()[i] + gradP[i];
         }
         f.correctBoundaryConditions();
